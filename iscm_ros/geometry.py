@@ -1,0 +1,106 @@
+"""Geometry of the inverted slider-crank mechanism and its validation.
+
+Conventions (Silva et al., DINAME 2013, Fig. 4): the crank pivot O is at the
+origin, the slider pivot C at (L1, 0); angles are measured from +x,
+counter-clockwise.  The crank O->A has length L2 and angle theta2, the slider
+arm C->B has length L4 and angle theta4, and the coupler B->A is
+perpendicular to the slider arm, with length L3.
+
+ROS-free: nothing here imports rclpy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+#: Assembly branches.  ``positive`` is the paper's root (theta4 = 84.88 deg at
+#: theta2 = 45 deg for its geometry): the coupler points from B to A at
+#: theta3 = theta4 + 90 deg.  ``negative`` is the mirrored assembly (paper's
+#: theta4 = -119.17 deg root): theta3 = theta4 - 90 deg.
+ASSEMBLY_BRANCHES = ('positive', 'negative')
+
+
+class GeometryError(ValueError):
+    """A geometry that cannot describe a fully rotating ISCM."""
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Link lengths (metres) and assembly branch of an ISCM.
+
+    Attributes
+    ----------
+    ground_length:
+        L1, distance O->C between crank pivot and slider pivot [m].
+    crank_length:
+        L2, crank O->A [m].
+    slider_offset:
+        L4, slider arm C->B, the perpendicular offset of the coupler line
+        from C [m].
+    assembly_branch:
+        ``'positive'`` (the paper's) or ``'negative'``; see
+        :data:`ASSEMBLY_BRANCHES`.
+
+    """
+
+    ground_length: float = 0.030
+    crank_length: float = 0.010
+    slider_offset: float = 0.005
+    assembly_branch: str = 'positive'
+
+    def __post_init__(self) -> None:
+        validate_geometry(self.ground_length, self.crank_length,
+                          self.slider_offset, self.assembly_branch)
+
+    @property
+    def branch_sign(self) -> float:
+        """+1.0 for the ``positive`` branch, -1.0 for ``negative``."""
+        return 1.0 if self.assembly_branch == 'positive' else -1.0
+
+    @property
+    def min_coupler_length(self) -> float:
+        """True minimum of L3 over a revolution, at theta2 = 0 [m]."""
+        return math.sqrt((self.ground_length - self.crank_length) ** 2
+                         - self.slider_offset ** 2)
+
+    @property
+    def max_coupler_length(self) -> float:
+        """True maximum of L3 over a revolution, at theta2 = pi [m]."""
+        return math.sqrt((self.ground_length + self.crank_length) ** 2
+                         - self.slider_offset ** 2)
+
+
+def validate_geometry(ground_length: float, crank_length: float,
+                      slider_offset: float,
+                      assembly_branch: str = 'positive') -> None:
+    """Raise :class:`GeometryError` unless the ISCM turns a full revolution.
+
+    The coupler line is a tangent from A to the circle of radius L4 about C,
+    so it exists iff |AC| >= L4, and its length is
+    L3 = sqrt(|AC|^2 - L4^2).  Over a revolution |AC| is smallest at
+    theta2 = 0, where |AC| = |L1 - L2|.  The crank therefore turns fully with
+    L3 > 0 everywhere iff ``slider_offset < |ground_length - crank_length|``.
+    """
+    lengths = (('ground_length', ground_length),
+               ('crank_length', crank_length),
+               ('slider_offset', slider_offset))
+    for name, value in lengths:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise GeometryError(
+                f'{name} = {value!r}: must be a number of metres')
+        if not math.isfinite(value) or value <= 0.0:
+            raise GeometryError(
+                f'{name} = {value!r} m: must be finite and > 0')
+    if assembly_branch not in ASSEMBLY_BRANCHES:
+        raise GeometryError(
+            f'assembly_branch = {assembly_branch!r}: must be one of '
+            f'{", ".join(repr(b) for b in ASSEMBLY_BRANCHES)}')
+    gap = abs(ground_length - crank_length)
+    if not slider_offset < gap:
+        raise GeometryError(
+            f'slider_offset = {slider_offset!r} m, ground_length = '
+            f'{ground_length!r} m, crank_length = {crank_length!r} m: need '
+            f'slider_offset < |ground_length - crank_length| '
+            f'({slider_offset!r} < {gap!r} fails), otherwise the mechanism '
+            f'cannot assemble with coupler_length > 0 at every crank angle')
