@@ -1,0 +1,250 @@
+"""iscm_node: publishes the ISCM state on a timer.
+
+The thin ROS shell around the kinematics core: it declares the parameters of
+:mod:`iscm_ros.params`, turns the node clock into a crank angle with
+:class:`~iscm_ros.crank_timeline.CrankTimeline`, solves the mechanism with
+:func:`iscm_ros.kinematics.solve_state` and publishes the result.  All the
+maths lives in the ROS-free modules.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any, Optional
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from iscm_ros.crank_timeline import CrankTimeline
+from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
+from iscm_ros.limits import limit_positions
+from iscm_ros.params import (build_config, ConfigError, NODE_NAME, NodeConfig, PARAMETERS,
+                             SPECS, load_parameter_file, unknown_parameter_warnings)
+
+#: Float64 topics, each carrying the MechanismState field of the same name.
+FLOAT_TOPICS = (
+    'coupler_length', 'coupler_velocity', 'coupler_acceleration',
+    'slider_angle', 'slider_angular_velocity', 'slider_angular_acceleration',
+)
+#: A state whose loop does not close to this fraction of L1 is never published.
+LOOP_CLOSURE_TOLERANCE = 1e-9
+RUNTIME_CRANK_PARAMETERS = ('crank_velocity', 'crank_acceleration')
+RCLError = _rclpy.RCLError
+
+
+def _descriptor(name: str) -> ParameterDescriptor:
+    spec = SPECS[name]
+    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    if spec.maximum is not None and isinstance(spec.default, float):
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=spec.minimum, to_value=spec.maximum, step=0.0)]
+    elif spec.maximum is not None and isinstance(spec.default, int):
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
+    return descriptor
+
+
+def is_publishable(state: MechanismState, config: NodeConfig) -> bool:
+    """True when every field is finite and the loop closes."""
+    return all(math.isfinite(value) for value in state) and (
+        loop_closure_residual(config.geometry, state)
+        <= LOOP_CLOSURE_TOLERANCE * config.geometry.ground_length)
+
+
+class IscmNode(Node):
+    """Publishes joint_states and the Float64 state topics of one ISCM."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(NODE_NAME, **kwargs)
+        for warning in unknown_parameter_warnings(self._parameter_overrides):
+            self.get_logger().warning(warning)
+        # Validate the overrides ourselves first, for messages that name the rule.
+        self._config = build_config(
+            {name: parameter.value for name, parameter in self._parameter_overrides.items()})
+        self.declare_parameters('', [(spec.name, spec.default, _descriptor(spec.name))
+                                     for spec in PARAMETERS])
+        self._use_sim_time = self.get_parameter('use_sim_time').value
+        self._timeline = CrankTimeline(self._config.initial_crank_angle,
+                                       self._config.crank_velocity,
+                                       self._config.crank_acceleration)
+        self._last_ns: Optional[int] = None
+        self.guarded_samples = 0
+        self._waiting_logged = False
+
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self._joint_state = JointState()
+        self._joint_state.name = list(self._config.joint_names)
+        self._joint_state.position = [0.0, 0.0, 0.0]
+        self._joint_state.velocity = [0.0, 0.0, 0.0]
+        self._joint_state_publisher = self.create_publisher(JointState, 'joint_states', qos)
+        self._float_messages = [Float64() for _ in FLOAT_TOPICS]
+        self._float_publishers = [self.create_publisher(Float64, topic, qos)
+                                  for topic in FLOAT_TOPICS]
+        self._float_fields = [MechanismState._fields.index(topic) for topic in FLOAT_TOPICS]
+
+        self._timer = self.create_timer(1.0 / self._config.publish_rate, self._tick)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        self.get_logger().info(self._describe())
+
+    @property
+    def config(self) -> NodeConfig:
+        """The parameter set in force."""
+        return self._config
+
+    def _describe(self) -> str:
+        config = self._config
+        geometry = config.geometry
+        limits = limit_positions(geometry)
+        return (f'configured: ground_length={geometry.ground_length} m, '
+                f'crank_length={geometry.crank_length} m, '
+                f'slider_offset={geometry.slider_offset} m, '
+                f'assembly_branch={geometry.assembly_branch}, '
+                f'crank_velocity={config.crank_velocity} rad/s, '
+                f'crank_acceleration={config.crank_acceleration} rad/s^2, '
+                f'publish_rate={config.publish_rate} Hz; coupler_length '
+                f'{limits.min_coupler_length.value:.6g} m (crank 0 rad) to '
+                f'{limits.max_coupler_length.value:.6g} m (crank pi rad)')
+
+    # --- parameters -----------------------------------------------------------------------
+    def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        values = {name: self.get_parameter(name).value for name in SPECS}
+        values.update({parameter.name: parameter.value for parameter in parameters})
+        try:
+            build_config(values)
+        except ConfigError as error:
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters: list[Parameter]) -> None:
+        changed = {parameter.name for parameter in parameters}
+        old_rate = self._config.publish_rate
+        self._config = build_config({name: self.get_parameter(name).value for name in SPECS})
+        if changed & set(RUNTIME_CRANK_PARAMETERS):
+            # Re-anchor now: the angle stays continuous, the new rates apply from here.
+            now_ns = self.get_clock().now().nanoseconds
+            self._timeline.reanchor(
+                now_ns, now_ns,
+                velocity=self._config.crank_velocity if 'crank_velocity' in changed else None,
+                acceleration=self._config.crank_acceleration)
+        if self._config.publish_rate != old_rate:
+            self.destroy_timer(self._timer)
+            self._timer = self.create_timer(1.0 / self._config.publish_rate, self._tick)
+        self.get_logger().info(self._describe())
+
+    # --- the tick -------------------------------------------------------------------------
+    def _tick(self) -> None:
+        now = self.get_clock().now()
+        now_ns = now.nanoseconds
+        if not self._timeline.started:
+            if self._use_sim_time and now_ns == 0:
+                if not self._waiting_logged:
+                    self.get_logger().info('use_sim_time is true: waiting for /clock')
+                    self._waiting_logged = True
+                return
+            self._timeline.start(now_ns)
+        elif now_ns <= self._last_ns:
+            if now_ns == self._last_ns:
+                return  # sim clock paused: no duplicate stamps
+            self.get_logger().warning(
+                f'clock jumped back {(self._last_ns - now_ns) * 1e-9:.6g} s: re-anchoring '
+                'the crank at the new time')
+            self._timeline.reanchor(now_ns, self._last_ns)
+        state = solve_state(self._config.geometry, *self._timeline.at(now_ns))
+        if not is_publishable(state, self._config):
+            self.guarded_samples += 1
+            self.get_logger().warning(
+                f'guarded an invalid sample ({self.guarded_samples} so far): {state}',
+                throttle_duration_sec=5.0)
+            return
+        self._last_ns = now_ns
+        self._publish(now_ns, state)
+
+    def _publish(self, now_ns: int, state: MechanismState) -> None:
+        joint_state = self._joint_state
+        stamp = joint_state.header.stamp
+        stamp.sec, stamp.nanosec = divmod(now_ns, 1_000_000_000)
+        position = joint_state.position
+        velocity = joint_state.velocity
+        position[0] = state.crank_angle
+        position[1] = state.slider_angle
+        position[2] = state.coupler_length
+        velocity[0] = state.crank_velocity
+        velocity[1] = state.slider_angular_velocity
+        velocity[2] = state.coupler_velocity
+        self._joint_state_publisher.publish(joint_state)
+        for message, publisher, field in zip(self._float_messages, self._float_publishers,
+                                             self._float_fields):
+            message.data = state[field]
+            publisher.publish(message)
+
+
+def _spin(node: Node, executor_name: str) -> None:
+    if executor_name == 'events':
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+        executor.add_node(node)
+        # EventsExecutor.spin() of rclpy 7.1 busy-spins and runs no timers: use spin_once.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    else:
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+
+
+def check_parameter_files(args: list[str]) -> None:
+    """Raise :class:`ConfigError` for a ``--params-file`` that rcl could not read.
+
+    rcl would fail with a traceback-shaped RCLError; checking first gives one clear line.
+    """
+    in_ros_args = False
+    for index, token in enumerate(args):
+        if token == '--ros-args':
+            in_ros_args = True
+        elif token == '--':
+            in_ros_args = False
+        elif in_ros_args and token == '--params-file' and index + 1 < len(args):
+            load_parameter_file(args[index + 1])
+
+
+def main(args: Optional[list[str]] = None) -> int:
+    """Entry point of ``ros2 run iscm_ros iscm_node``; 0 on a clean shutdown, 1 on bad input."""
+    logger = rclpy.logging.get_logger(NODE_NAME)
+    try:
+        check_parameter_files(sys.argv if args is None else args)
+        rclpy.init(args=args)
+    except (ConfigError, RCLError) as error:
+        logger.fatal(f'cannot start: {" ".join(str(error).split())}')
+        return 1
+    node = None
+    try:
+        node = IscmNode()
+        _spin(node, node.config.executor)
+    except ConfigError as error:
+        logger.fatal(f'invalid parameters: {error}')
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RCLError:
+        if rclpy.ok():
+            raise
+        # A publish racing the shutdown of the context by SIGINT/SIGTERM: a clean exit.
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
