@@ -78,7 +78,6 @@ class IscmNode(Node):
                                        self._config.crank_acceleration)
         self._last_ns: Optional[int] = None
         self.guarded_samples = 0
-        self._waiting_logged = False
 
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self._joint_state = JointState()
@@ -95,6 +94,9 @@ class IscmNode(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(self._describe())
+        if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
+            # Timers on ROS time do not fire before the first /clock message.
+            self.get_logger().info('use_sim_time is true: waiting for /clock')
 
     @property
     def config(self) -> NodeConfig:
@@ -147,9 +149,6 @@ class IscmNode(Node):
         now_ns = now.nanoseconds
         if not self._timeline.started:
             if self._use_sim_time and now_ns == 0:
-                if not self._waiting_logged:
-                    self.get_logger().info('use_sim_time is true: waiting for /clock')
-                    self._waiting_logged = True
                 return
             self._timeline.start(now_ns)
         elif now_ns <= self._last_ns:

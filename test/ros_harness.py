@@ -1,0 +1,233 @@
+"""Real-DDS test harness: iscm_node in its own process, listeners in this one.
+
+Each :class:`NodeProcess` runs the installed ``iscm_node`` executable the way
+a user does (``--ros-args --params-file ...``) on a random ``ROS_DOMAIN_ID``
+with localhost-only discovery; a :class:`Listener` joins the same domain from
+the test process through its own rclpy context.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from typing import Any, Callable, Optional
+
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CONFIG = os.path.join(REPO, 'config', 'iscm.yaml')
+
+
+def node_executable() -> list[str]:
+    """The installed ``iscm_node`` (ISCM_NODE_EXECUTABLE overrides the PATH look-up)."""
+    explicit = os.environ.get('ISCM_NODE_EXECUTABLE')
+    if explicit:
+        return [explicit]
+    found = shutil.which('iscm_node') or shutil.which(
+        'iscm_node', path=os.path.dirname(sys.executable))
+    if found is None:
+        raise RuntimeError('iscm_node is not installed: run scripts/setup_venv.sh first')
+    return [found]
+
+
+def random_domain_id() -> int:
+    """A domain id from the range ROS 2 allows on Linux without port clashes."""
+    return random.SystemRandom().randint(1, 101)
+
+
+def ros_environment(domain_id: int) -> dict[str, str]:
+    """The process environment for one isolated test domain."""
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
+    return env
+
+
+class NodeProcess:
+    """``iscm_node`` started in its own process; a context manager."""
+
+    def __init__(self, domain_id: int, params_file: Optional[str] = CONFIG,
+                 namespace: Optional[str] = None, parameters: Optional[dict] = None,
+                 remaps: Optional[dict] = None, extra_args: Optional[list[str]] = None,
+                 executable: Optional[list[str]] = None) -> None:
+        args = list(executable or node_executable()) + ['--ros-args']
+        if params_file is not None:
+            args += ['--params-file', params_file]
+        if namespace:
+            args += ['-r', f'__ns:={namespace}']
+        for name, value in (remaps or {}).items():
+            args += ['-r', f'{name}:={value}']
+        for name, value in (parameters or {}).items():
+            args += ['-p', f'{name}:={_ros_arg_value(value)}']
+        args += extra_args or []
+        self.args = args
+        self.env = ros_environment(domain_id)
+        self.process: Optional[subprocess.Popen] = None
+        self.stdout = ''
+        self.stderr = ''
+
+    def __enter__(self) -> 'NodeProcess':
+        self.process = subprocess.Popen(self.args, env=self.env, stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.process is not None and self.process.poll() is None:
+            self.stop()
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> tuple[int, float]:
+        """Send ``sig``, wait; returns (exit status, seconds it took to exit)."""
+        assert self.process is not None
+        start = time.monotonic()
+        self.process.send_signal(sig)
+        try:
+            self.stdout, self.stderr = self.process.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.stdout, self.stderr = self.process.communicate()
+            raise
+        return self.process.returncode, time.monotonic() - start
+
+    def wait(self, timeout: float = 20.0) -> int:
+        """Wait for the process to exit by itself; returns its status."""
+        assert self.process is not None
+        self.stdout, self.stderr = self.process.communicate(timeout=timeout)
+        return self.process.returncode
+
+
+def run_node_to_exit(domain_id: int, timeout: float = 20.0, **kwargs: Any
+                     ) -> subprocess.CompletedProcess:
+    """Run iscm_node expecting it to exit by itself (bad input)."""
+    node = NodeProcess(domain_id, **kwargs)
+    return subprocess.run(node.args, env=node.env, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def _ros_arg_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(_ros_arg_value(v) for v in value) + ']'
+    return str(value) if not isinstance(value, float) else repr(value)
+
+
+class Listener:
+    """An rclpy node on the test's domain, spun in a background thread."""
+
+    def __init__(self, domain_id: int, name: str = 'iscm_test_listener') -> None:
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id,
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.lock = threading.Lock()
+        self.messages: dict[str, list[tuple[float, Any]]] = {}
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._running = True
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while self._running and self.context.ok():
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def subscribe(self, topic: str, message_type: Any, depth: int = 1000,
+                  qos: Optional[QoSProfile] = None) -> None:
+        """Record every message on ``topic`` with its receive time (time.time())."""
+        self.messages.setdefault(topic, [])
+
+        def record(message: Any, topic: str = topic) -> None:
+            with self.lock:
+                self.messages[topic].append((time.time(), message))
+
+        profile = qos or QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
+        self.node.create_subscription(message_type, topic, record, profile)
+
+    def received(self, topic: str) -> list[Any]:
+        """The messages received on ``topic`` so far."""
+        with self.lock:
+            return [message for _, message in self.messages.get(topic, [])]
+
+    def wait_for(self, condition: Callable[[], bool], timeout: float = 15.0) -> bool:
+        """Poll ``condition`` until true or ``timeout`` seconds pass."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            time.sleep(0.02)
+        return condition()
+
+    def wait_for_messages(self, topic: str, count: int, timeout: float = 15.0) -> list[Any]:
+        """Wait until ``count`` messages arrived on ``topic``; return them."""
+        self.wait_for(lambda: len(self.received(topic)) >= count, timeout)
+        return self.received(topic)
+
+    def clear(self) -> None:
+        """Forget the messages received so far."""
+        with self.lock:
+            for messages in self.messages.values():
+                messages.clear()
+
+    def close(self) -> None:
+        """Stop spinning and shut the context down."""
+        self._running = False
+        self._thread.join(timeout=5.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self) -> 'Listener':
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def stamp_seconds(message: Any) -> float:
+    """header.stamp of ``message`` in seconds."""
+    return message.header.stamp.sec + message.header.stamp.nanosec * 1e-9
+
+
+def stamp_ns(message: Any) -> int:
+    """header.stamp of ``message`` in integer nanoseconds."""
+    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
+
+
+def set_parameters(listener: Listener, node_name: str, values: dict[str, Any],
+                   atomically: bool = False, timeout: float = 10.0) -> list[Any]:
+    """Call ``<node_name>/set_parameters[_atomically]``; returns the SetParametersResults."""
+    from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+    from rclpy.parameter import Parameter
+
+    service_type = SetParametersAtomically if atomically else SetParameters
+    suffix = 'set_parameters_atomically' if atomically else 'set_parameters'
+    client = listener.node.create_client(service_type, f'{node_name}/{suffix}')
+    try:
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise TimeoutError(f'{node_name}/{suffix} not available')
+        request = service_type.Request()
+        request.parameters = [Parameter(name, value=value).to_parameter_msg()
+                              for name, value in values.items()]
+        future = client.call_async(request)
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        if not future.done():
+            raise TimeoutError(f'{node_name}/{suffix} did not answer')
+        response = future.result()
+        return [response.result] if atomically else list(response.results)
+    finally:
+        listener.node.destroy_client(client)
