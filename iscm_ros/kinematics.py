@@ -76,7 +76,9 @@ class MechanismState(NamedTuple):
 
 def wrap_angle(angle: float) -> float:
     """Wrap an angle to (-pi, pi]."""
-    return math.pi - (math.pi - angle) % TWO_PI
+    wrapped = math.pi - (math.pi - angle) % TWO_PI
+    # The modulo rounds up to TWO_PI itself when pi - angle is just below 0.
+    return math.pi if wrapped == -math.pi else wrapped
 
 
 def crank_motion(initial_angle: float, velocity: float, acceleration: float,
@@ -189,8 +191,9 @@ def solve_states(geometry: Geometry, crank_angle: ArrayLike,
     signed_coupler_acceleration = (tangential * cos24 - centripetal * sin24
                                    - offset * alpha4
                                    + signed_coupler * omega4 * omega4)
+    wrapped = np.pi - np.mod(np.pi - theta2, TWO_PI)
     return {
-        'crank_angle': np.pi - np.mod(np.pi - theta2, TWO_PI),
+        'crank_angle': np.where(wrapped == -np.pi, np.pi, wrapped),
         'crank_velocity': np.array(omega2),
         'crank_acceleration': np.array(alpha2),
         'slider_angle': np.arctan2(uy, ux),

@@ -237,6 +237,8 @@ def load_parameter_file(path: str, node_name: str = NODE_NAME,
             document = yaml.safe_load(stream)
     except OSError as error:
         raise ConfigError(f'parameter file {path!r}: {error.strerror}') from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f'parameter file {path!r} is not UTF-8 text: {error.reason}') from None
     except yaml.YAMLError as error:
         reason = ' '.join(str(error).split())
         raise ConfigError(f'parameter file {path!r} is not valid YAML: {reason}') from None
