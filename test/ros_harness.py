@@ -18,10 +18,14 @@ import threading
 import time
 from typing import Any, Callable, Optional
 
+from pytest import approx
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+from iscm_ros.geometry import Geometry
+from iscm_ros.kinematics import solve_state
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config', 'iscm.yaml')
@@ -231,3 +235,17 @@ def set_parameters(listener: Listener, node_name: str, values: dict[str, Any],
         return [response.result] if atomically else list(response.results)
     finally:
         listener.node.destroy_client(client)
+
+
+def assert_matches_kinematics(joint_states: list, geometry: Geometry = Geometry(),
+                              tolerance: float = 1e-12) -> None:
+    """Assert every JointState equals the closed form at its own crank angle."""
+    for message in joint_states:
+        crank_angle, slider_angle, coupler_length = message.position
+        crank_velocity = message.velocity[0]
+        expected = solve_state(geometry, crank_angle, crank_velocity, 0.0)
+        assert slider_angle == approx(expected.slider_angle, abs=tolerance)
+        assert coupler_length == approx(expected.coupler_length, abs=tolerance)
+        assert message.velocity[1] == approx(expected.slider_angular_velocity,
+                                             rel=1e-9, abs=1e-12)
+        assert message.velocity[2] == approx(expected.coupler_velocity, rel=1e-9, abs=1e-12)

@@ -13,8 +13,8 @@ from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import solve_state
 from iscm_ros.node import FLOAT_TOPICS
 
-from ros_harness import (Listener, NodeProcess, random_domain_id, set_parameters,
-                         stamp_ns, stamp_seconds)
+from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, random_domain_id,
+                         set_parameters, stamp_ns, stamp_seconds)
 
 DEFAULT = Geometry()
 
@@ -28,19 +28,6 @@ def subscribe_all(listener: Listener, namespace: str) -> None:
     listener.subscribe(f'{namespace}/joint_states', JointState)
     for topic in FLOAT_TOPICS:
         listener.subscribe(f'{namespace}/{topic}', Float64)
-
-
-def assert_matches_kinematics(joint_states, geometry=DEFAULT, tolerance=1e-12):
-    for message in joint_states:
-        crank_angle, slider_angle, coupler_length = message.position
-        crank_velocity = message.velocity[0]
-        expected = solve_state(geometry, crank_angle, crank_velocity, 0.0)
-        assert slider_angle == pytest.approx(expected.slider_angle, abs=tolerance)
-        assert coupler_length == pytest.approx(expected.coupler_length, abs=tolerance)
-        assert message.velocity[1] == pytest.approx(expected.slider_angular_velocity,
-                                                    rel=1e-9, abs=1e-12)
-        assert message.velocity[2] == pytest.approx(expected.coupler_velocity,
-                                                    rel=1e-9, abs=1e-12)
 
 
 @pytest.fixture

@@ -1,0 +1,23 @@
+"""Launch four namespaced iscm_node instances, one per corner of a car."""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+CORNERS = ('front_left', 'front_right', 'rear_left', 'rear_right')
+
+
+def generate_launch_description():
+    default_params = os.path.join(
+        get_package_share_directory('iscm_ros'), 'config', 'four_corners.yaml')
+    params_file = LaunchConfiguration('params_file')
+    return LaunchDescription(
+        [DeclareLaunchArgument('params_file', default_value=default_params,
+                               description='one parameter file with a section per corner')]
+        + [Node(package='iscm_ros', executable='iscm_node', name='iscm_node',
+                namespace=corner, parameters=[params_file], output='screen')
+           for corner in CORNERS])

@@ -1,0 +1,53 @@
+"""Launch iscm_node with a parameter file, in an optional namespace."""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.conditions import IfCondition
+from launch.substitutions import Command, LaunchConfiguration, PathJoinSubstitution
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+from launch_ros.substitutions import FindPackagePrefix
+
+
+def generate_launch_description():
+    default_params = os.path.join(
+        get_package_share_directory('iscm_ros'), 'config', 'iscm.yaml')
+    params_file = LaunchConfiguration('params_file')
+    namespace = LaunchConfiguration('namespace')
+    use_sim_time = LaunchConfiguration('use_sim_time')
+    urdf_tool = PathJoinSubstitution(
+        [FindPackagePrefix('iscm_ros'), 'lib', 'iscm_ros', 'iscm-urdf'])
+    return LaunchDescription([
+        DeclareLaunchArgument('params_file', default_value=default_params,
+                              description='ROS 2 parameter file for iscm_node'),
+        DeclareLaunchArgument('namespace', default_value='',
+                              description='namespace of the node and its topics'),
+        DeclareLaunchArgument('use_sim_time', default_value='false',
+                              description='follow /clock instead of the wall clock'),
+        DeclareLaunchArgument('robot_state_publisher', default_value='false',
+                              description='also start robot_state_publisher with the '
+                                          'URDF generated from params_file'),
+        Node(
+            package='iscm_ros',
+            executable='iscm_node',
+            name='iscm_node',
+            namespace=namespace,
+            parameters=[params_file, {'use_sim_time': use_sim_time}],
+            output='screen',
+            emulate_tty=True,
+        ),
+        Node(
+            package='robot_state_publisher',
+            executable='robot_state_publisher',
+            namespace=namespace,
+            parameters=[{
+                'robot_description': ParameterValue(
+                    Command([urdf_tool, ' --params-file ', params_file]), value_type=str),
+                'use_sim_time': use_sim_time,
+            }],
+            condition=IfCondition(LaunchConfiguration('robot_state_publisher')),
+        ),
+    ])
