@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# Create or refresh the development virtualenv <repo>/.venv.
+#
+# Idempotent and fast on a second run: the (slow) requirement install is
+# skipped while a stamp matches a hash of requirements/*.txt, and the
+# project's own install is redone only when one of its files changes.
+#
+# Environment: ISCM_PYTHON  interpreter used to create the venv (python3.11)
+#              ISCM_VENV    venv location (default <repo>/.venv)
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="${ISCM_VENV:-$ROOT/.venv}"
+PYTHON="${ISCM_PYTHON:-python3.11}"
+
+log() { echo "setup_venv: $*" >&2; }
+
+if ! "$VENV/bin/python" -c 'import sys' >/dev/null 2>&1; then
+    command -v "$PYTHON" >/dev/null 2>&1 || {
+        log "error: $PYTHON not found (set ISCM_PYTHON to a Python 3.11 interpreter)"
+        exit 1
+    }
+    log "creating $VENV with $PYTHON"
+    rm -rf "$VENV"
+    "$PYTHON" -m venv "$VENV"
+fi
+# Keep colcon's and ament's crawlers out of the venv.
+touch "$VENV/COLCON_IGNORE" "$VENV/AMENT_IGNORE"
+
+PIP=("$VENV/bin/python" -m pip --disable-pip-version-check --no-input)
+
+# pip, minus the per-package notes this machine's extra file:// indexes emit
+# for every name they do not carry.  pip's exit status is kept (pipefail).
+pip_install() {
+    "${PIP[@]}" install "$@" 2>&1 \
+        | { grep -v 'is ignored: it is neither a file nor a directory' || true; }
+}
+
+# Hash of the given files (names and contents); missing files hash as absent.
+hash_files() {
+    local f
+    for f in "$@"; do
+        if [ -f "$f" ]; then
+            printf '%s\n' "$f"
+            sha256sum <"$f"
+        fi
+    done | sha256sum | cut -d' ' -f1
+}
+
+cd "$ROOT"
+
+# 1. Third-party requirements (ROS wheels, test and build tools).
+req_files=(requirements/ros.txt requirements/test.txt)
+req_hash="$(hash_files "${req_files[@]}"; "$VENV/bin/python" -VV)"
+req_stamp="$VENV/.iscm-requirements.stamp"
+if [ "$(cat "$req_stamp" 2>/dev/null || true)" != "$req_hash" ]; then
+    log "installing requirements (${req_files[*]})"
+    pip_install --quiet -r requirements/ros.txt -r requirements/test.txt
+    printf '%s' "$req_hash" >"$req_stamp"
+    rm -f "$VENV/.iscm-project.stamp"
+else
+    log "requirements up to date"
+fi
+
+# 2. The project itself, installed as a regular (non-editable) package:
+#    pip's editable modes install no data_files, so share/iscm_ros (config,
+#    launch, urdf, package.xml) and the ament index marker would be missing.
+#    It is built from a temporary copy so no build/ or *.egg-info lands in the
+#    work tree, and redone whenever any installed file changes (hash below).
+#    Tests run "python -m pytest" from the repo root, so they import the work
+#    tree's iscm_ros anyway; the console scripts in $VENV/bin use this copy.
+proj_items=(setup.py setup.cfg package.xml LICENSE resource iscm_ros config
+            launch urdf)
+present=()
+for item in "${proj_items[@]}"; do
+    [ -e "$item" ] && present+=("$item")
+done
+mapfile -t proj_files < <(find "${present[@]}" -type f \
+    ! -path '*/__pycache__/*' ! -name '*.pyc' | LC_ALL=C sort)
+proj_hash="$(hash_files "${proj_files[@]}")"
+proj_stamp="$VENV/.iscm-project.stamp"
+if [ "$(cat "$proj_stamp" 2>/dev/null || true)" != "$proj_hash" ] \
+        || [ ! -f "$VENV/share/ament_index/resource_index/packages/iscm_ros" ]; then
+    log "installing iscm_ros"
+    src="$(mktemp -d "${TMPDIR:-/tmp}/iscm_ros-src.XXXXXX")"
+    trap 'rm -rf "$src"' EXIT
+    cp -r "${present[@]}" "$src/"
+    find "$src" -name __pycache__ -prune -exec rm -rf {} +
+    # Remove stale data files so deleted config/launch/urdf files go away.
+    rm -rf "$VENV/share/iscm_ros"
+    # --use-pep517: without a pyproject.toml pip would run "setup.py install",
+    # which honours setup.cfg install_scripts ($VENV/lib/iscm_ros, off PATH).
+    pip_install --quiet --no-build-isolation --use-pep517 \
+        --force-reinstall --no-deps "$src"
+    printf '%s' "$proj_hash" >"$proj_stamp"
+else
+    log "iscm_ros install up to date"
+fi

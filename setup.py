@@ -1,0 +1,61 @@
+"""Packaging for iscm_ros (ament_python), modelled on ros2/demos demo_nodes_py."""
+
+from glob import glob
+import os
+
+from setuptools import setup
+
+package_name = 'iscm_ros'
+
+
+def _files(pattern):
+    """Return the regular files matching ``pattern``, sorted (may be empty)."""
+    return sorted(path for path in glob(pattern) if os.path.isfile(path))
+
+
+data_files = [
+    ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+    ('share/' + package_name, ['package.xml']),
+]
+for target, pattern in (
+    ('config', 'config/*.yaml'),
+    ('launch', 'launch/*.launch.py'),
+    ('urdf', 'urdf/*'),
+):
+    matches = _files(pattern)
+    if matches:
+        data_files.append((os.path.join('share', package_name, target), matches))
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=[package_name],
+    data_files=data_files,
+    install_requires=['setuptools', 'numpy', 'pyyaml'],
+    extras_require={
+        'plot': ['matplotlib', 'pillow'],
+        'test': ['pytest', 'hypothesis', 'yourdfpy'],
+    },
+    zip_safe=True,
+    maintainer='iscm_ros developers',
+    maintainer_email='iscm-ros@users.noreply.github.com',
+    keywords=['ROS'],
+    classifiers=[
+        'Intended Audience :: Developers',
+        'License :: OSI Approved :: Apache Software License',
+        'Programming Language :: Python',
+        'Topic :: Software Development',
+    ],
+    description='ROS 2 node and tools for the inverted slider-crank mechanism.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'iscm_node = iscm_ros.node:main',
+            'iscm-sweep = iscm_ros.sweep:main',
+            'iscm-bench = iscm_ros.bench:main',
+            'iscm-monitor = iscm_ros.monitor:main',
+            'iscm-urdf = iscm_ros.urdf:main',
+        ],
+    },
+)
