@@ -10,6 +10,7 @@ maths lives in the ROS-free modules.
 from __future__ import annotations
 
 import math
+import signal
 import sys
 from typing import Any, Optional
 
@@ -239,6 +240,10 @@ def main(args: Optional[list[str]] = None) -> int:
             raise
         # A publish racing the shutdown of the context by SIGINT/SIGTERM: a clean exit.
     finally:
+        # Ctrl-C reaches the node twice under ros2 launch (the terminal's process group, then
+        # launch itself): ignore further signals so teardown cannot be interrupted.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
