@@ -136,3 +136,27 @@ def test_setup_bash_puts_package_on_ament_prefix_path(workspace):
         % (install / 'setup.bash', PACKAGE))
     output = _run(['bash', '-c', script], env=workspace['env'], cwd=workspace['root'])
     assert output.strip().splitlines()[-1] == str(install / PACKAGE / 'share' / PACKAGE)
+
+
+def test_installed_executable_runs_like_ros2_run(workspace):
+    """Start lib/iscm_ros/iscm_node with the installed config, as `ros2 run` would."""
+    from sensor_msgs.msg import JointState
+
+    from ros_harness import assert_matches_kinematics, Listener, NodeProcess, random_domain_id
+
+    prefix = workspace['install'] / PACKAGE
+    site_packages = next(prefix.glob('lib/python3*/site-packages'))
+    domain = random_domain_id()
+    node = NodeProcess(domain, executable=[str(prefix / 'lib' / PACKAGE / 'iscm_node')],
+                       params_file=str(prefix / 'share' / PACKAGE / 'config' / 'iscm.yaml'),
+                       namespace='/colcon')
+    node.env['PYTHONPATH'] = _prepend(site_packages, node.env.get('PYTHONPATH'))
+    node.env['AMENT_PREFIX_PATH'] = _prepend(prefix, workspace['env']['AMENT_PREFIX_PATH'])
+    with Listener(domain) as listener, node:
+        listener.subscribe('/colcon/joint_states', JointState)
+        messages = listener.wait_for_messages('/colcon/joint_states', 20)
+        status, _ = node.stop()
+    assert len(messages) >= 20
+    assert_matches_kinematics(messages)
+    assert status == 0
+    assert 'configured' in node.stderr
