@@ -21,13 +21,17 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from visualization_msgs.msg import MarkerArray
 
 from iscm_ros.crank_timeline import CrankTimeline
+from iscm_ros.diagnostics import build_diagnostic_array, build_status, RateMonitor
 from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
 from iscm_ros.limits import limit_positions
+from iscm_ros.markers import MechanismMarkers
 from iscm_ros.params import (build_config, ConfigError, NODE_NAME, NodeConfig, PARAMETERS,
                              SPECS, load_parameter_file, unknown_parameter_warnings)
 
@@ -39,6 +43,7 @@ FLOAT_TOPICS = (
 #: A state whose loop does not close to this fraction of L1 is never published.
 LOOP_CLOSURE_TOLERANCE = 1e-9
 RUNTIME_CRANK_PARAMETERS = ('crank_velocity', 'crank_acceleration')
+DIAGNOSTICS_PERIOD = 1.0
 RCLError = _rclpy.RCLError
 
 
@@ -78,7 +83,10 @@ class IscmNode(Node):
                                        self._config.crank_velocity,
                                        self._config.crank_acceleration)
         self._last_ns: Optional[int] = None
+        self._last_state: Optional[MechanismState] = None
         self.guarded_samples = 0
+        self._rate_monitor = RateMonitor()
+        self._ticks_to_markers = 1
 
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self._joint_state = JointState()
@@ -90,6 +98,19 @@ class IscmNode(Node):
         self._float_publishers = [self.create_publisher(Float64, topic, qos)
                                   for topic in FLOAT_TOPICS]
         self._float_fields = [MechanismState._fields.index(topic) for topic in FLOAT_TOPICS]
+        # One latched topic holds the whole picture (static parts + the latest moving
+        # parts), so RViz or Foxglove joining late draws the complete mechanism.
+        self._markers = MechanismMarkers(self._config.geometry, self._config.frame_id)
+        self._marker_array = MarkerArray()
+        self._marker_array.markers = self._markers.static.markers + self._markers.dynamic.markers
+        self._marker_publisher = self.create_publisher(
+            MarkerArray, 'mechanism_markers',
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self._diagnostics_publisher = self.create_publisher(
+            DiagnosticArray, '/diagnostics', QoSProfile(depth=10))
+        self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
+                                                    self._publish_diagnostics)
 
         self._timer = self.create_timer(1.0 / self._config.publish_rate, self._tick)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -132,6 +153,10 @@ class IscmNode(Node):
         changed = {parameter.name for parameter in parameters}
         old_rate = self._config.publish_rate
         self._config = build_config({name: self.get_parameter(name).value for name in SPECS})
+        if self._config.geometry != self._markers.geometry:
+            self._markers.set_geometry(self._config.geometry)
+            self._marker_array.markers = (self._markers.static.markers
+                                          + self._markers.dynamic.markers)
         if changed & set(RUNTIME_CRANK_PARAMETERS):
             # Re-anchor now: the angle stays continuous, the new rates apply from here.
             now_ns = self.get_clock().now().nanoseconds
@@ -159,15 +184,19 @@ class IscmNode(Node):
                 f'clock jumped back {(self._last_ns - now_ns) * 1e-9:.6g} s: re-anchoring '
                 'the crank at the new time')
             self._timeline.reanchor(now_ns, self._last_ns)
+            self._rate_monitor.reset()
         state = solve_state(self._config.geometry, *self._timeline.at(now_ns))
         if not is_publishable(state, self._config):
             self.guarded_samples += 1
+            self._rate_monitor.guard(now_ns)
             self.get_logger().warning(
                 f'guarded an invalid sample ({self.guarded_samples} so far): {state}',
                 throttle_duration_sec=5.0)
             return
         self._last_ns = now_ns
+        self._last_state = state
         self._publish(now_ns, state)
+        self._rate_monitor.tick(now_ns)
 
     def _publish(self, now_ns: int, state: MechanismState) -> None:
         joint_state = self._joint_state
@@ -186,6 +215,20 @@ class IscmNode(Node):
                                              self._float_fields):
             message.data = state[field]
             publisher.publish(message)
+        if self._config.marker_divider:
+            self._ticks_to_markers -= 1
+            if self._ticks_to_markers <= 0:
+                self._ticks_to_markers = self._config.marker_divider
+                self._markers.update(state, stamp)
+                self._marker_publisher.publish(self._marker_array)
+
+    def _publish_diagnostics(self) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        stats = self._rate_monitor.stats(now_ns, self._config.publish_rate)
+        status = build_status(f'{self.get_name()}: kinematics',
+                              self.get_fully_qualified_name(), self._config, stats,
+                              self.guarded_samples, self._last_state)
+        self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
 
 
 def _spin(node: Node, executor_name: str) -> None:
