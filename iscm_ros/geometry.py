@@ -19,6 +19,10 @@ import math
 #: theta3 = theta4 + 90 deg.  ``negative`` is the mirrored assembly (paper's
 #: theta4 = -119.17 deg root): theta3 = theta4 - 90 deg.
 ASSEMBLY_BRANCHES = ('positive', 'negative')
+#: Link lengths outside [MIN_LENGTH, MAX_LENGTH] m are refused: beyond them the
+#: squared lengths of the closed form underflow to 0 or overflow to inf.
+MIN_LENGTH = 1.0e-9
+MAX_LENGTH = 1.0e6
 
 
 class GeometryError(ValueError):
@@ -92,6 +96,9 @@ def validate_geometry(ground_length: float, crank_length: float,
         if not math.isfinite(value) or value <= 0.0:
             raise GeometryError(
                 f'{name} = {value!r} m: must be finite and > 0')
+        if not MIN_LENGTH <= value <= MAX_LENGTH:
+            raise GeometryError(
+                f'{name} = {value!r} m: must be within [{MIN_LENGTH!r}, {MAX_LENGTH!r}] m')
     if assembly_branch not in ASSEMBLY_BRANCHES:
         raise GeometryError(
             f'assembly_branch = {assembly_branch!r}: must be one of '

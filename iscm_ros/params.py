@@ -112,10 +112,13 @@ def _check_type(name: str, value: Any) -> None:
         wanted = 'a list of strings'
     else:
         ok = type(value) is expected
-        wanted = f'a {_type_name(default)}'
+        article = 'an' if _type_name(default)[0] in 'aeiou' else 'a'
+        wanted = f'{article} {_type_name(default)}'
         if expected is float and type(value) is int:
+            # Not float(value): it overflows for huge ints, and its '1e+17'
+            # would be a string, not a float, in a YAML file.
             raise ConfigError(f'{name} = {value!r} (integer): must be a double, '
-                              f'write {float(value)!r}')
+                              f'write {value}.0')
     if not ok:
         raise ConfigError(f'{name} = {value!r} ({_type_name(value)}): must be {wanted}')
 
@@ -194,7 +197,7 @@ def unknown_parameter_warnings(names: Any) -> list[str]:
     """One warning per name that is not a parameter of iscm_node."""
     known = list(SPECS) + list(ROS_PARAMETERS)
     warnings = []
-    for name in names:
+    for name in map(str, names):  # YAML keys need not be strings
         if name in known or name.startswith('qos_overrides.'):
             continue
         close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
@@ -239,7 +242,7 @@ def load_parameter_file(path: str, node_name: str = NODE_NAME,
         raise ConfigError(f'parameter file {path!r}: {error.strerror}') from None
     except UnicodeDecodeError as error:
         raise ConfigError(f'parameter file {path!r} is not UTF-8 text: {error.reason}') from None
-    except yaml.YAMLError as error:
+    except (yaml.YAMLError, ValueError) as error:  # ValueError: ints > 4300 digits
         reason = ' '.join(str(error).split())
         raise ConfigError(f'parameter file {path!r} is not valid YAML: {reason}') from None
     if not isinstance(document, dict):
