@@ -34,7 +34,7 @@ setup(
     install_requires=['setuptools', 'numpy', 'pyyaml'],
     extras_require={
         'plot': ['matplotlib', 'pillow'],
-        'test': ['pytest', 'hypothesis', 'yourdfpy'],
+        'test': ['pytest', 'hypothesis', 'scipy', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',
