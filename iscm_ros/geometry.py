@@ -75,6 +75,17 @@ class Geometry:
                          - self.slider_offset ** 2)
 
 
+def check_length(name: str, value: float) -> None:
+    """Raise :class:`GeometryError` unless ``value`` is a usable link length [m]."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise GeometryError(f'{name} = {value!r}: must be a number of metres')
+    if not math.isfinite(value) or value <= 0.0:
+        raise GeometryError(f'{name} = {value!r} m: must be finite and > 0')
+    if not MIN_LENGTH <= value <= MAX_LENGTH:
+        raise GeometryError(
+            f'{name} = {value!r} m: must be within [{MIN_LENGTH!r}, {MAX_LENGTH!r}] m')
+
+
 def validate_geometry(ground_length: float, crank_length: float,
                       slider_offset: float,
                       assembly_branch: str = 'positive') -> None:
@@ -86,19 +97,9 @@ def validate_geometry(ground_length: float, crank_length: float,
     theta2 = 0, where |AC| = |L1 - L2|.  The crank therefore turns fully with
     L3 > 0 everywhere iff ``slider_offset < |ground_length - crank_length|``.
     """
-    lengths = (('ground_length', ground_length),
-               ('crank_length', crank_length),
-               ('slider_offset', slider_offset))
-    for name, value in lengths:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise GeometryError(
-                f'{name} = {value!r}: must be a number of metres')
-        if not math.isfinite(value) or value <= 0.0:
-            raise GeometryError(
-                f'{name} = {value!r} m: must be finite and > 0')
-        if not MIN_LENGTH <= value <= MAX_LENGTH:
-            raise GeometryError(
-                f'{name} = {value!r} m: must be within [{MIN_LENGTH!r}, {MAX_LENGTH!r}] m')
+    for name, value in (('ground_length', ground_length), ('crank_length', crank_length),
+                        ('slider_offset', slider_offset)):
+        check_length(name, value)
     if assembly_branch not in ASSEMBLY_BRANCHES:
         raise GeometryError(
             f'assembly_branch = {assembly_branch!r}: must be one of '

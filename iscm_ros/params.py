@@ -19,7 +19,7 @@ from typing import Any, Mapping, Optional, Union
 
 import yaml
 
-from iscm_ros.geometry import ASSEMBLY_BRANCHES, Geometry, GeometryError
+from iscm_ros.geometry import ASSEMBLY_BRANCHES, check_length, Geometry, GeometryError
 
 NODE_NAME = 'iscm_node'
 MAX_PUBLISH_RATE = 10000.0
@@ -127,6 +127,11 @@ def _check_number(name: str, value: float) -> None:
     spec = SPECS[name]
     if isinstance(value, float) and not math.isfinite(value):
         raise ConfigError(f'{name} = {value!r}: must be finite')
+    if name in ('ground_length', 'crank_length', 'slider_offset'):
+        try:
+            check_length(name, value)
+        except GeometryError as error:
+            raise ConfigError(str(error)) from None
     if name == 'publish_rate' and not 0.0 < value <= MAX_PUBLISH_RATE:
         raise ConfigError(f'{name} = {value!r} Hz: must be > 0 and <= {MAX_PUBLISH_RATE} Hz')
     if spec.maximum is not None and not spec.minimum <= value <= spec.maximum:

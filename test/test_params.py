@@ -4,11 +4,12 @@ import math
 from pathlib import Path
 
 from hypothesis import given, settings, strategies as st
-from iscm_ros.geometry import Geometry, GeometryError, validate_geometry
+from iscm_ros.geometry import (Geometry, GeometryError, MAX_LENGTH, MIN_LENGTH,
+                               validate_geometry)
 from iscm_ros.kinematics import solve_state
 from iscm_ros.params import (
     build_config, check_value, ConfigError, load_parameter_file, MAX_CRANK_ACCELERATION,
-    MAX_CRANK_VELOCITY, MAX_LENGTH, MAX_PUBLISH_RATE, MIN_LENGTH, NodeConfig, PARAMETERS,
+    MAX_CRANK_VELOCITY, MAX_PUBLISH_RATE, NodeConfig, PARAMETERS,
     SPECS, unknown_parameter_warnings)
 import pytest
 
