@@ -1,4 +1,5 @@
-"""The crank angle as a function of clock time, without drift.
+"""
+The crank angle as a function of clock time, without drift.
 
 theta2(t) = theta2(t0) + omega2 (t - t0) + alpha2 (t - t0)^2 / 2 is evaluated
 from an anchor (t0 in integer nanoseconds) on every call, never integrated
@@ -25,7 +26,7 @@ class CrankTimeline:
 
     @property
     def started(self) -> bool:
-        """True once :meth:`start` has fixed t0."""
+        """Return True once :meth:`start` has fixed t0."""
         return self._anchor_ns is not None
 
     @property
@@ -45,7 +46,8 @@ class CrankTimeline:
     def reanchor(self, now_ns: int, at_ns: int,
                  velocity: Optional[float] = None,
                  acceleration: Optional[float] = None) -> None:
-        """Move the anchor to ``now_ns`` carrying the state reached at ``at_ns``.
+        """
+        Move the anchor to ``now_ns`` carrying the state reached at ``at_ns``.
 
         ``at_ns == now_ns`` for a parameter change (continuous angle, new
         rates from now on); for a backward clock jump ``at_ns`` is the last

@@ -1,4 +1,5 @@
-"""Figures of the ISCM: mechanism drawing, sweep plots, revolution animation.
+"""
+Figures of the ISCM: mechanism drawing, sweep plots, revolution animation.
 
 Used by :mod:`iscm_ros.sweep` (``--plot``, ``--animate``) and for the
 images in ``docs/images``.  Only the object-oriented Matplotlib API is used
@@ -17,6 +18,8 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping, NamedTuple, Optional, Sequence
 
+from iscm_ros.geometry import Geometry
+from iscm_ros.kinematics import solve_state, solve_states
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -24,9 +27,6 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Arc, Circle, Polygon
 import numpy as np
 from numpy.typing import NDArray
-
-from iscm_ros.geometry import Geometry
-from iscm_ros.kinematics import solve_state, solve_states
 
 MM = 1.0e3
 """Metres to millimetres, for drawing only."""
@@ -61,7 +61,8 @@ class MechanismPoints(NamedTuple):
 
 
 def mechanism_points(geometry: Geometry, crank_angle: float) -> MechanismPoints:
-    """Assemble the mechanism at ``crank_angle`` with the closed form.
+    """
+    Assemble the mechanism at ``crank_angle`` with the closed form.
 
     Parameters
     ----------
@@ -113,7 +114,8 @@ def _dimension_offset(geometry: Geometry) -> float:
 
 def mechanism_extent(geometry: Geometry, margin: float = 0.08
                      ) -> tuple[float, float, float, float]:
-    """Bounding box [m] of everything drawn over one crank revolution.
+    """
+    Bounding box [m] of everything drawn over one crank revolution.
 
     Parameters
     ----------
@@ -168,7 +170,8 @@ def _ground_symbol(ax: Axes, point: Array, size: float, side: float = -1.0) -> N
 
 def _angle_arc(ax: Axes, center: Array, radius: float, start: float, stop: float,
                text: str, color: str, label_at: float = 0.5) -> None:
-    """Arrowed arc from ``start`` to ``stop`` [rad] about ``center`` (mm), labelled.
+    """
+    Arrowed arc from ``start`` to ``stop`` [rad] about ``center`` (mm), labelled.
 
     The label sits outside the arc at the fraction ``label_at`` of the way
     from ``start`` to ``stop``.  Arcs under :data:`_MIN_ARC` are skipped.
@@ -219,7 +222,8 @@ def _point_label(ax: Axes, point: Array, text: str, away: Array,
 
 def draw_mechanism(ax: Axes, geometry: Geometry, crank_angle: float,
                    labels: bool = True) -> MechanismPoints:
-    """Draw the ISCM at one crank angle on ``ax`` (axes in millimetres).
+    """
+    Draw the ISCM at one crank angle on ``ax`` (axes in millimetres).
 
     Draws the ground O-C (link 1), crank O-A (2), coupler B-A (3) with its
     strut line extended beyond A and B, slider arm C-B (4), the slider block
@@ -368,7 +372,8 @@ def _geometry_caption(geometry: Geometry) -> str:
 
 def save_mechanism_figure(path: str, geometry: Geometry,
                           crank_angle: float = math.radians(45)) -> None:
-    """Save a labelled drawing of the mechanism at ``crank_angle`` as an image.
+    """
+    Save a labelled drawing of the mechanism at ``crank_angle`` as an image.
 
     Parameters
     ----------
@@ -408,7 +413,8 @@ SWEEP_PAPER_FIGURES = ('paper Fig. 7(a)', 'paper Fig. 8', 'paper Fig. 9(a)',
 
 
 def numerical_stride(samples: int, points: int = NUMERICAL_POINTS) -> int:
-    """Sample stride giving about ``points`` numerical markers over ``samples``.
+    """
+    Sample stride giving about ``points`` numerical markers over ``samples``.
 
     Parameters
     ----------
@@ -436,7 +442,8 @@ def plot_sweep(path: str, geometry: Geometry, times: Array,
                numerical: Mapping[str, Array],
                reference_lines: Optional[Mapping[str, Mapping[str, Sequence[float]]]] = None,
                title: str = '') -> None:
-    """Save the 3 x 2 grid of paper Figs. 7-10 as an image.
+    """
+    Save the 3 x 2 grid of paper Figs. 7-10 as an image.
 
     Left column: slider angle, angular velocity and acceleration; right
     column: coupler length, velocity and acceleration; all vs time.
@@ -503,7 +510,8 @@ def plot_sweep(path: str, geometry: Geometry, times: Array,
 def save_revolution_animation(path: str, geometry: Geometry, initial_angle: float = 0.0,
                               direction: float = 1.0, frames: int = 48,
                               fps: float = 12.0) -> None:
-    """Save an animated GIF of one crank revolution.
+    """
+    Save an animated GIF of one crank revolution.
 
     Parameters
     ----------

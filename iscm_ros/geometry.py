@@ -1,4 +1,5 @@
-"""Geometry of the inverted slider-crank mechanism and its validation.
+"""
+Geometry of the inverted slider-crank mechanism and its validation.
 
 Conventions (Silva et al., DINAME 2013, Fig. 4): the crank pivot O is at the
 origin, the slider pivot C at (L1, 0); angles are measured from +x,
@@ -31,7 +32,8 @@ class GeometryError(ValueError):
 
 @dataclass(frozen=True)
 class Geometry:
-    """Link lengths (metres) and assembly branch of an ISCM.
+    """
+    Link lengths (metres) and assembly branch of an ISCM.
 
     Attributes
     ----------
@@ -64,13 +66,13 @@ class Geometry:
 
     @property
     def min_coupler_length(self) -> float:
-        """True minimum of L3 over a revolution, at theta2 = 0 [m]."""
+        """Return the true minimum of L3 over a revolution, at theta2 = 0 [m]."""
         return math.sqrt((self.ground_length - self.crank_length) ** 2
                          - self.slider_offset ** 2)
 
     @property
     def max_coupler_length(self) -> float:
-        """True maximum of L3 over a revolution, at theta2 = pi [m]."""
+        """Return the true maximum of L3 over a revolution, at theta2 = pi [m]."""
         return math.sqrt((self.ground_length + self.crank_length) ** 2
                          - self.slider_offset ** 2)
 
@@ -89,7 +91,8 @@ def check_length(name: str, value: float) -> None:
 def validate_geometry(ground_length: float, crank_length: float,
                       slider_offset: float,
                       assembly_branch: str = 'positive') -> None:
-    """Raise :class:`GeometryError` unless the ISCM turns a full revolution.
+    """
+    Raise :class:`GeometryError` unless the ISCM turns a full revolution.
 
     The coupler line is a tangent from A to the circle of radius L4 about C,
     so it exists iff |AC| >= L4, and its length is

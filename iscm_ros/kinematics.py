@@ -1,4 +1,5 @@
-"""Closed-form position, velocity and acceleration of the ISCM.
+"""
+Closed-form position, velocity and acceleration of the ISCM.
 
 Derivation (full version in docs/kinematics.md).  Let ``d = A - C`` with
 ``A = L2 (cos th2, sin th2)`` and ``C = (L1, 0)``; let ``u = (cos th4, sin th4)``
@@ -33,10 +34,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+from iscm_ros.geometry import Geometry
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-from iscm_ros.geometry import Geometry
 
 TWO_PI = 2.0 * math.pi
 
@@ -49,7 +49,8 @@ STATE_FIELDS = (
 
 
 class MechanismState(NamedTuple):
-    """Full kinematic state of the ISCM at one instant (SI units).
+    """
+    Full kinematic state of the ISCM at one instant (SI units).
 
     Angles are wrapped to (-pi, pi].
     """
@@ -83,7 +84,8 @@ def wrap_angle(angle: float) -> float:
 
 def crank_motion(initial_angle: float, velocity: float, acceleration: float,
                  time: float) -> tuple[float, float, float]:
-    """Crank angle, velocity and acceleration at ``time`` under constant alpha2.
+    """
+    Crank angle, velocity and acceleration at ``time`` under constant alpha2.
 
     theta2(t) = theta2(0) + omega2 t + alpha2 t^2 / 2 (unwrapped).
     """
@@ -95,7 +97,8 @@ def crank_motion(initial_angle: float, velocity: float, acceleration: float,
 def solve_state(geometry: Geometry, crank_angle: float,
                 crank_velocity: float = 0.0,
                 crank_acceleration: float = 0.0) -> MechanismState:
-    """Solve the ISCM for one crank state with the closed form.
+    """
+    Solve the ISCM for one crank state with the closed form.
 
     Parameters
     ----------
@@ -154,7 +157,8 @@ def solve_states(geometry: Geometry, crank_angle: ArrayLike,
                  crank_velocity: ArrayLike = 0.0,
                  crank_acceleration: ArrayLike = 0.0
                  ) -> dict[str, NDArray[np.float64]]:
-    """Vectorised :func:`solve_state` over broadcastable arrays.
+    """
+    Vectorised :func:`solve_state` over broadcastable arrays.
 
     Returns a dict keyed by :data:`STATE_FIELDS` of float64 arrays of the
     broadcast shape.  Agrees with :func:`solve_state` to rounding.
@@ -206,7 +210,8 @@ def solve_states(geometry: Geometry, crank_angle: ArrayLike,
 
 
 def loop_closure_residual(geometry: Geometry, state: MechanismState) -> float:
-    """Distance between A via the crank and A via slider arm + coupler [m].
+    """
+    Distance between A via the crank and A via slider arm + coupler [m].
 
     ``|L2 e(th2) - (C + L4 u(th4) + s L3 n(th4))|``: zero for a valid state.
     """

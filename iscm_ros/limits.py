@@ -1,4 +1,5 @@
-"""Limit positions of the ISCM: true extremes and the paper's definition.
+"""
+Limit positions of the ISCM: true extremes and the paper's definition.
 
 True extremes (derived in docs/kinematics.md):
 

@@ -1,4 +1,5 @@
-"""The parameters of iscm_node: names, defaults, limits, validation, YAML.
+"""
+The parameters of iscm_node: names, defaults, limits, validation, YAML.
 
 One table (:data:`PARAMETERS`) serves the node (its ParameterDescriptors),
 the sweep tool and the docs, so they can never disagree.  Validation is pure
@@ -17,9 +18,8 @@ import fnmatch
 import math
 from typing import Any, Mapping, Optional, Union
 
-import yaml
-
 from iscm_ros.geometry import ASSEMBLY_BRANCHES, check_length, Geometry, GeometryError
+import yaml
 
 NODE_NAME = 'iscm_node'
 MAX_PUBLISH_RATE = 10000.0
@@ -169,7 +169,8 @@ def check_value(name: str, value: Any) -> None:
 
 
 def build_config(values: Mapping[str, Any]) -> NodeConfig:
-    """Validate a full parameter set (missing names take their defaults).
+    """
+    Validate a full parameter set (missing names take their defaults).
 
     Raises :class:`ConfigError` for the first invalid value, then for a
     geometry that cannot turn the crank fully (see
@@ -233,7 +234,8 @@ def _node_key_matches(key: str, fully_qualified_name: str) -> bool:
 
 def load_parameter_file(path: str, node_name: str = NODE_NAME,
                         namespace: str = '/') -> dict[str, Any]:
-    """Read the parameters a ROS 2 parameter file gives to one node.
+    """
+    Read the parameters a ROS 2 parameter file gives to one node.
 
     Keys are matched like ``--params-file`` does: ``iscm_node`` (root
     namespace only), ``/ns/iscm_node``, ``/**/iscm_node``, ``/**``; later
@@ -251,7 +253,7 @@ def load_parameter_file(path: str, node_name: str = NODE_NAME,
         reason = ' '.join(str(error).split())
         raise ConfigError(f'parameter file {path!r} is not valid YAML: {reason}') from None
     if not isinstance(document, dict):
-        raise ConfigError(f"parameter file {path!r}: expected a mapping of node names "
+        raise ConfigError(f'parameter file {path!r}: expected a mapping of node names '
                           "to 'ros__parameters'")
     fully_qualified = namespace.rstrip('/') + '/' + node_name
     values: dict[str, Any] = {}

@@ -1,4 +1,5 @@
-"""iscm-sweep: sample the ISCM over time; CSV, plots (paper Figs. 7-10), GIF.
+"""
+iscm-sweep: sample the ISCM over time; CSV, plots (paper Figs. 7-10), GIF.
 
 Usage::
 
@@ -27,13 +28,12 @@ import os
 import sys
 from typing import Any, Callable, Mapping, NoReturn, Optional, Sequence
 
-import numpy as np
-from numpy.typing import NDArray
-
 from iscm_ros import params
 from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import crank_motion, solve_states, STATE_FIELDS
 from iscm_ros.limits import Extreme, limit_positions
+import numpy as np
+from numpy.typing import NDArray
 
 PROG = 'iscm-sweep'
 SOLVERS = ('closed-form', 'numerical')
@@ -80,7 +80,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """Build the argument parser of ``iscm-sweep``.
+    """
+    Build the argument parser of ``iscm-sweep``.
 
     Returns
     -------
@@ -113,7 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def load_config(path: Optional[str]) -> tuple[params.NodeConfig, list[str]]:
-    """Load and validate the node parameters, as ``iscm_node`` would.
+    """
+    Load and validate the node parameters, as ``iscm_node`` would.
 
     Parameters
     ----------
@@ -142,7 +144,8 @@ def load_config(path: Optional[str]) -> tuple[params.NodeConfig, list[str]]:
 
 
 def sample_times(duration: float, samples: int) -> Array:
-    """Sample times ``t_i = i * duration / (samples - 1)``, i = 0 .. samples - 1.
+    """
+    Sample times ``t_i = i * duration / (samples - 1)``, i = 0 .. samples - 1.
 
     Parameters
     ----------
@@ -170,7 +173,8 @@ def sample_times(duration: float, samples: int) -> Array:
 
 
 def crank_inputs(config: params.NodeConfig, times: Array) -> tuple[Array, Array, Array]:
-    """Crank angle, velocity and acceleration at ``times`` (constant alpha2).
+    """
+    Crank angle, velocity and acceleration at ``times`` (constant alpha2).
 
     Parameters
     ----------
@@ -202,7 +206,8 @@ def _numerical_solver() -> Callable[..., dict[str, Array]]:
 
 def solve(geometry: Geometry, theta2: Array, omega2: Array, alpha2: Array,
           solver: str = 'closed-form') -> dict[str, Array]:
-    """Solve the mechanism at each crank state with the chosen solver.
+    """
+    Solve the mechanism at each crank state with the chosen solver.
 
     Parameters
     ----------
@@ -237,7 +242,8 @@ def solve(geometry: Geometry, theta2: Array, omega2: Array, alpha2: Array,
 
 
 def write_csv(path: str, times: Array, states: States) -> None:
-    """Write one row per sample with :data:`CSV_HEADER`, floats at full precision.
+    """
+    Write one row per sample with :data:`CSV_HEADER`, floats at full precision.
 
     Parameters
     ----------
@@ -265,7 +271,8 @@ def _extreme(extreme: Optional[Extreme]) -> Optional[dict[str, float]]:
 
 def build_summary(config: params.NodeConfig, times: Array, states: States,
                   solver: str, duration: Optional[float] = None) -> dict[str, Any]:
-    """Summarise the geometry, its limit positions and the sweep (SI units).
+    """
+    Summarise the geometry, its limit positions and the sweep (SI units).
 
     Parameters
     ----------
@@ -329,7 +336,8 @@ def _quantity(value: float, field: str) -> str:
 
 
 def format_summary(summary: Mapping[str, Any]) -> str:
-    """Render :func:`build_summary` as human-readable text (SI, mm/deg in parentheses).
+    """
+    Render :func:`build_summary` as human-readable text (SI, mm/deg in parentheses).
 
     Parameters
     ----------
@@ -415,7 +423,8 @@ def _references(summary: Mapping[str, Any]) -> dict[str, dict[str, list[float]]]
 
 def save_plot(path: str, config: params.NodeConfig, times: Array,
               summary: Mapping[str, Any]) -> None:
-    """Write the Figs. 7-10 grid: closed-form curves, numerical markers.
+    """
+    Write the Figs. 7-10 grid: closed-form curves, numerical markers.
 
     Parameters
     ----------
@@ -453,7 +462,8 @@ def _write(action: Callable[[], None], path: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run a parsed ``iscm-sweep`` command line.
+    """
+    Run a parsed ``iscm-sweep`` command line.
 
     Parameters
     ----------
@@ -496,7 +506,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Entry point of the ``iscm-sweep`` console script.
+    """
+    Entry point of the ``iscm-sweep`` console script.
 
     Parameters
     ----------

@@ -2,13 +2,11 @@
 
 import os
 
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
-
 from iscm_ros.params import build_config, load_parameter_file
-
 from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, random_domain_id,
                          REPO)
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 FOUR_CORNERS = os.path.join(REPO, 'config', 'four_corners.yaml')
 CORNERS = ('front_left', 'front_right', 'rear_left', 'rear_right')

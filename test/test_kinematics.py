@@ -1,4 +1,5 @@
-"""Tests of the closed-form ISCM kinematics (iscm_ros.kinematics).
+"""
+Tests of the closed-form ISCM kinematics (iscm_ros.kinematics).
 
 Reference: Silva et al., "Modelling an Inverted Slider Crank Mechanism
 considering Kinematic Analysis and Multibody Aspects", DINAME 2013.  The only
@@ -39,7 +40,8 @@ def paper_geometry(branch='positive'):
 @st.composite
 def geometry_lengths(draw, crank_ratio=(0.01, 0.99), long_crank_ratio=(1.01, 10.0),
                      offset_fraction=(0.01, 0.99)):
-    """(L1, L2, L4): ground in [1e-3, 10] m, crank and offset as fractions.
+    """
+    (L1, L2, L4): ground in [1e-3, 10] m, crank and offset as fractions.
 
     The crank is a fraction of the ground (or, in about half the cases, longer
     than the ground, L2 > L1) and the offset a fraction of |L1 - L2|, so every
@@ -78,7 +80,8 @@ def angle_difference(a, b):
 
 
 def ulp_angle(angle):
-    """Upper bound on |wrap_angle(angle) - (angle mod 2 pi)| [rad].
+    """
+    Upper bound on |wrap_angle(angle) - (angle mod 2 pi)| [rad].
 
     wrap_angle computes pi - (pi - angle) % TWO_PI: one rounding of
     pi - angle (ulp(angle) / 2 + ulp(pi) / 2), an exact fmod, one rounding in
@@ -122,7 +125,8 @@ def test_paper_theta4_range():
 # --------------------------------------------------------------------------
 
 def residual_bound(geometry, state, crank_angle):
-    """Bound the rounding of loop_closure_residual [m].
+    """
+    Bound the rounding of loop_closure_residual [m].
 
     The closed form and the residual each take a few dozen roundings of
     quantities no larger than L1 + L2 + L3 + L4 (R <= L1 + L2, |u| ~ 1, and
@@ -173,7 +177,8 @@ def test_positions_random(lengths, states):
 
 
 def test_positions_sweep_loop_closure_within_1e_12_of_ground():
-    """Seeded sweep: 2000 geometries x 50 states, residual < 1e-12 L1.
+    """
+    Seeded sweep: 2000 geometries x 50 states, residual < 1e-12 L1.
 
     This bound is tight only through loop_closure_residual rebuilding A from
     the *wrapped* crank angle: for |theta2| <= 1e3 the wrap is off by up to
@@ -208,7 +213,8 @@ FD_RATIO = 24.0
 
 
 def singularity_distance(geometry):
-    """Distance rho from the real theta2 axis to the nearest singularity of the positions.
+    """
+    Distance rho from the real theta2 axis to the nearest singularity of the positions.
 
     L3 = sqrt(R^2 - L4^2) and u(theta2) are analytic in theta2 except where
     R^2 = L4^2 (a square-root branch point) or R^2 = 0; with
@@ -221,7 +227,8 @@ def singularity_distance(geometry):
 
 
 def fd_step(geometry, crank_velocity, crank_acceleration):
-    """Time step h with theta2(t) within rho of theta2(0) for |t| <= FD_RATIO h.
+    """
+    Time step h with theta2(t) within rho of theta2(0) for |t| <= FD_RATIO h.
 
     |theta2(t) - theta2(0)| <= |w2| T + |a2| T^2 / 2 = rho at the T below
     (the root of that quadratic, in the form without cancellation), so the
@@ -241,7 +248,8 @@ def positions_in_time(geometry, crank_angle, crank_velocity, crank_acceleration,
 
 
 def fd_errors(geometry, crank_angle, crank_velocity, crank_acceleration):
-    """Errors of the analytic rates vs FD, each relative to the field's amplitude.
+    """
+    Errors of the analytic rates vs FD, each relative to the field's amplitude.
 
     The amplitude is max |field| over a revolution at the same (w2, a2).  With
     the step above, Cauchy's estimate on the disc of radius T = FD_RATIO h
@@ -312,7 +320,8 @@ def test_fd_check_detects_a_wrong_rate():
 # --------------------------------------------------------------------------
 
 def field_floors(geometry, states):
-    """Absolute floor per field: the sum of |terms| of its formula (see kinematics.py).
+    """
+    Absolute floor per field: the sum of |terms| of its formula (see kinematics.py).
 
     A value computed as a sum of terms carries a rounding error of a few eps
     of the sum of |terms|, however small the value itself (e.g. w4 near a
@@ -495,7 +504,8 @@ def loop_jacobian(unknowns, geometry, crank_angle):
 
 
 def numerical_loop_roots(geometry, crank_angle, grid_points=720):
-    """All (theta4, signed L3) solving Eq. 4-5, without the closed form.
+    """
+    All (theta4, signed L3) solving Eq. 4-5, without the closed form.
 
     Eq. 8 (Eq. 4-5 with L3 eliminated) has one unknown; its sign changes on a
     grid of theta4 bracket the roots, brentq refines them, a rough L3 comes

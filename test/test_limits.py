@@ -1,4 +1,5 @@
-"""Tests of the ISCM limit positions (iscm_ros.limits) against brute force.
+"""
+Tests of the ISCM limit positions (iscm_ros.limits) against brute force.
 
 The true extremes are checked against a fine crank grid evaluated with the
 vectorised closed form; the paper's Eq. 22-26 "limit positions" against the
@@ -31,7 +32,8 @@ def paper_geometry(branch='positive'):
 
 @st.composite
 def geometry_lengths(draw, long_crank=None):
-    """(L1, L2, L4): ground in [1e-3, 10] m, crank and offset as fractions.
+    """
+    (L1, L2, L4): ground in [1e-3, 10] m, crank and offset as fractions.
 
     ``long_crank`` None draws L2 < L1 and L2 > L1 alike; True / False forces one.
     """
@@ -59,7 +61,8 @@ def curvature_bound(values):
 
 
 def check_extreme(extreme, grid_angles, values, kind, angular=False):
-    """Compare a reported extreme with the grid's.
+    """
+    Compare a reported extreme with the grid's.
 
     The true extreme lies within STEP / 2 of a grid point, so the grid's
     extreme is worse by at most f''max (STEP / 2)^2 / 2, plus rounding.

@@ -3,15 +3,13 @@
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
-from visualization_msgs.msg import MarkerArray
-
 from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import solve_state
 from iscm_ros.markers import mechanism_points
-
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import Listener, NodeProcess, random_domain_id
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -4,23 +4,21 @@ import math
 import textwrap
 
 from builtin_interfaces.msg import Time
-import pytest
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
-
 from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import solve_state
 from iscm_ros.node import FLOAT_TOPICS
-
+import pytest
 from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, random_domain_id,
                          set_parameters, stamp_ns, stamp_seconds)
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 DEFAULT = Geometry()
 
 
 def angle_difference(a: float, b: float) -> float:
-    """a - b wrapped to (-pi, pi]."""
+    """Return a - b wrapped to (-pi, pi]."""
     return math.pi - (math.pi - (a - b)) % (2.0 * math.pi)
 
 
