@@ -1,4 +1,5 @@
-"""iscm_node: publishes the ISCM state on a timer.
+"""
+iscm_node: publishes the ISCM state on a timer.
 
 The thin ROS shell around the kinematics core: it declares the parameters of
 :mod:`iscm_ros.params`, turns the node clock into a crank angle with
@@ -14,6 +15,14 @@ import signal
 import sys
 from typing import Any, Optional
 
+from diagnostic_msgs.msg import DiagnosticArray
+from iscm_ros.crank_timeline import CrankTimeline
+from iscm_ros.diagnostics import build_diagnostic_array, build_status, RateMonitor
+from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
+from iscm_ros.limits import limit_positions
+from iscm_ros.markers import MechanismMarkers
+from iscm_ros.params import (build_config, ConfigError, load_parameter_file, NODE_NAME,
+                             NodeConfig, PARAMETERS, SPECS, unknown_parameter_warnings)
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
@@ -22,18 +31,9 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
-
-from iscm_ros.crank_timeline import CrankTimeline
-from iscm_ros.diagnostics import build_diagnostic_array, build_status, RateMonitor
-from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
-from iscm_ros.limits import limit_positions
-from iscm_ros.markers import MechanismMarkers
-from iscm_ros.params import (build_config, ConfigError, NODE_NAME, NodeConfig, PARAMETERS,
-                             SPECS, load_parameter_file, unknown_parameter_warnings)
 
 #: Float64 topics, each carrying the MechanismState field of the same name.
 FLOAT_TOPICS = (
@@ -60,7 +60,7 @@ def _descriptor(name: str) -> ParameterDescriptor:
 
 
 def is_publishable(state: MechanismState, config: NodeConfig) -> bool:
-    """True when every field is finite and the loop closes."""
+    """Return True when every field is finite and the loop closes."""
     return all(math.isfinite(value) for value in state) and (
         loop_closure_residual(config.geometry, state)
         <= LOOP_CLOSURE_TOLERANCE * config.geometry.ground_length)
@@ -122,7 +122,7 @@ class IscmNode(Node):
 
     @property
     def config(self) -> NodeConfig:
-        """The parameter set in force."""
+        """Return the parameter set in force."""
         return self._config
 
     def _describe(self) -> str:
@@ -246,7 +246,8 @@ def _spin(node: Node, executor_name: str) -> None:
 
 
 def check_parameter_files(args: list[str]) -> None:
-    """Raise :class:`ConfigError` for a ``--params-file`` that rcl could not read.
+    """
+    Raise :class:`ConfigError` for a ``--params-file`` that rcl could not read.
 
     rcl would fail with a traceback-shaped RCLError; checking first gives one clear line.
     """
