@@ -76,7 +76,9 @@ class MechanismState(NamedTuple):
 
 
 def wrap_angle(angle: float) -> float:
-    """Wrap an angle to (-pi, pi]."""
+    """Wrap an angle to (-pi, pi]; angles already inside are returned unchanged."""
+    if -math.pi < angle <= math.pi:
+        return angle
     wrapped = math.pi - (math.pi - angle) % TWO_PI
     # The modulo rounds up to TWO_PI itself when pi - angle is just below 0.
     return math.pi if wrapped == -math.pi else wrapped
@@ -196,8 +198,9 @@ def solve_states(geometry: Geometry, crank_angle: ArrayLike,
                                    - offset * alpha4
                                    + signed_coupler * omega4 * omega4)
     wrapped = np.pi - np.mod(np.pi - theta2, TWO_PI)
+    inside = (theta2 > -np.pi) & (theta2 <= np.pi)
     return {
-        'crank_angle': np.where(wrapped == -np.pi, np.pi, wrapped),
+        'crank_angle': np.where(inside, theta2, np.where(wrapped == -np.pi, np.pi, wrapped)),
         'crank_velocity': np.array(omega2),
         'crank_acceleration': np.array(alpha2),
         'slider_angle': np.arctan2(uy, ux),

@@ -21,19 +21,23 @@ from iscm_ros.diagnostics import build_diagnostic_array, build_status, RateMonit
 from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
 from iscm_ros.limits import limit_positions
 from iscm_ros.markers import MechanismMarkers
-from iscm_ros.params import (build_config, ConfigError, load_parameter_file, NODE_NAME,
-                             NodeConfig, PARAMETERS, SPECS, unknown_parameter_warnings)
+from iscm_ros.params import (build_config, check_value, ConfigError, load_parameter_file,
+                             NODE_NAME, NodeConfig, PARAMETERS, SPECS,
+                             unknown_parameter_warnings)
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
+import yaml
 
 #: Float64 topics, each carrying the MechanismState field of the same name.
 FLOAT_TOPICS = (
@@ -49,7 +53,10 @@ RCLError = _rclpy.RCLError
 
 def _descriptor(name: str) -> ParameterDescriptor:
     spec = SPECS[name]
-    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    # Dynamic typing lets a wrongly typed set_parameters reach our validation, whose
+    # reason names the parameter and the fix (rclpy's own says only the two types).
+    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
+                                     dynamic_typing=True)
     if spec.maximum is not None and isinstance(spec.default, float):
         descriptor.floating_point_range = [FloatingPointRange(
             from_value=spec.minimum, to_value=spec.maximum, step=0.0)]
@@ -61,9 +68,11 @@ def _descriptor(name: str) -> ParameterDescriptor:
 
 def is_publishable(state: MechanismState, config: NodeConfig) -> bool:
     """Return True when every field is finite and the loop closes."""
+    geometry = config.geometry
+    # The residual is a difference of points at distance up to L1 + L2 from O.
     return all(math.isfinite(value) for value in state) and (
-        loop_closure_residual(config.geometry, state)
-        <= LOOP_CLOSURE_TOLERANCE * config.geometry.ground_length)
+        loop_closure_residual(geometry, state)
+        <= LOOP_CLOSURE_TOLERANCE * (geometry.ground_length + geometry.crank_length))
 
 
 class IscmNode(Node):
@@ -146,6 +155,10 @@ class IscmNode(Node):
         try:
             build_config(values)
         except ConfigError as error:
+            for parameter in parameters:
+                # rclpy already copied the refused value's type into the (dynamically typed)
+                # descriptor: give it back the type of the value in force.
+                self.set_descriptor(parameter.name, self.describe_parameter(parameter.name))
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
 
@@ -171,8 +184,8 @@ class IscmNode(Node):
 
     # --- the tick -------------------------------------------------------------------------
     def _tick(self) -> None:
-        now = self.get_clock().now()
-        now_ns = now.nanoseconds
+        # The clock handle's time point: the same ns as Clock.now(), without its Time object.
+        now_ns = self.get_clock().handle.get_now().nanoseconds
         if not self._timeline.started:
             if self._use_sim_time and now_ns == 0:
                 return
@@ -210,11 +223,13 @@ class IscmNode(Node):
         velocity[0] = state.crank_velocity
         velocity[1] = state.slider_angular_velocity
         velocity[2] = state.coupler_velocity
-        self._joint_state_publisher.publish(joint_state)
+        # publisher.handle.publish: Publisher.publish minus its context manager and type check
+        # (the messages are ours, of the publishers' types).
+        self._joint_state_publisher.handle.publish(joint_state)
         for message, publisher, field in zip(self._float_messages, self._float_publishers,
                                              self._float_fields):
             message.data = state[field]
-            publisher.publish(message)
+            publisher.handle.publish(message)
         if self._config.marker_divider:
             self._ticks_to_markers -= 1
             if self._ticks_to_markers <= 0:
@@ -231,63 +246,128 @@ class IscmNode(Node):
         self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
 
 
-def _spin(node: Node, executor_name: str) -> None:
-    if executor_name == 'events':
+#: Longest wait [s] before a signal is noticed while no callback runs (e.g. no /clock yet).
+SPIN_SLICE = 0.2
+
+
+class ShutdownRequest:
+    """
+    SIGINT/SIGTERM handler that ends the spin loop between two callbacks.
+
+    rclpy's own handlers shut the context down at once, so a callback in flight fails
+    ("publisher's context is invalid"); this one only completes :attr:`future`, and the
+    node is torn down after the executor has returned.
+    """
+
+    def __init__(self) -> None:
+        self.future = Future()
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        if not self.future.done():
+            self.future.set_result(signum)
+
+    def install(self) -> None:
+        """Handle SIGINT and SIGTERM from now on."""
+        signal.signal(signal.SIGINT, self)
+        signal.signal(signal.SIGTERM, self)
+
+
+def make_executor(name: str) -> Executor:
+    """Return the executor named by the ``executor`` parameter."""
+    if name == 'events':
         from rclpy.experimental import EventsExecutor
-        executor = EventsExecutor()
-        executor.add_node(node)
-        # EventsExecutor.spin() of rclpy 7.1 busy-spins and runs no timers: use spin_once.
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    else:
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        executor.spin()
+        return EventsExecutor()
+    return SingleThreadedExecutor()
 
 
-def check_parameter_files(args: list[str]) -> None:
+def spin_until_shutdown(executor: Executor, stop: Future) -> None:
     """
-    Raise :class:`ConfigError` for a ``--params-file`` that rcl could not read.
+    Spin until ``stop`` completes or the context shuts down.
 
-    rcl would fail with a traceback-shaped RCLError; checking first gives one clear line.
+    rclpy 7.1's EventsExecutor.spin() and its unbounded spin_until_future_complete() run
+    no timer and busy-spin; bounded slices work, keep the tick loop in C++ and let a
+    signal end the loop within :data:`SPIN_SLICE`.
     """
+    while not stop.done() and rclpy.ok():
+        executor.spin_until_future_complete(stop, timeout_sec=SPIN_SLICE)
+
+
+def _ros_arguments(args: list[str]) -> list[tuple[str, str]]:
+    """Return the (flag, value) pairs of the ``--ros-args`` sections of ``args``."""
+    pairs = []
     in_ros_args = False
     for index, token in enumerate(args):
         if token == '--ros-args':
             in_ros_args = True
         elif token == '--':
             in_ros_args = False
-        elif in_ros_args and token == '--params-file' and index + 1 < len(args):
-            load_parameter_file(args[index + 1])
+        elif in_ros_args and token.startswith('-') and index + 1 < len(args):
+            pairs.append((token, args[index + 1]))
+    return pairs
+
+
+def check_command_line(args: list[str]) -> None:
+    """
+    Validate ``--params-file`` and ``-p`` arguments before rcl parses them.
+
+    rcl reports an unreadable file with its own error line and a traceback, and keeps a
+    file's value over a ``-p`` of another type; checking first gives one clear line.
+    """
+    namespace, node_name = '/', NODE_NAME
+    files, values = [], {}
+    for flag, value in _ros_arguments(args):
+        if flag in ('-r', '--remap') and ':=' in value:
+            target, replacement = value.split(':=', 1)
+            if target.endswith('__ns'):
+                namespace = replacement
+            elif target.endswith('__node'):
+                node_name = replacement
+        elif flag == '--params-file':
+            files.append(value)
+        elif flag in ('-p', '--param') and ':=' in value:
+            name, text = value.split(':=', 1)
+            try:
+                values[name] = yaml.safe_load(text)
+            except yaml.YAMLError:
+                raise ConfigError(f'-p {value}: the value is not valid YAML') from None
+    file_values = {}
+    for path in files:
+        file_values.update(load_parameter_file(path, node_name, namespace))
+    file_values.update(values)
+    for name, value in file_values.items():
+        if name in SPECS:
+            check_value(name, value)
 
 
 def main(args: Optional[list[str]] = None) -> int:
     """Entry point of ``ros2 run iscm_ros iscm_node``; 0 on a clean shutdown, 1 on bad input."""
     logger = rclpy.logging.get_logger(NODE_NAME)
+    shutdown = ShutdownRequest()
+    shutdown.install()
     try:
-        check_parameter_files(sys.argv if args is None else args)
-        rclpy.init(args=args)
+        check_command_line(sys.argv if args is None else args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except (ConfigError, RCLError) as error:
         logger.fatal(f'cannot start: {" ".join(str(error).split())}')
         return 1
-    node = None
+    node = executor = None
     try:
         node = IscmNode()
-        _spin(node, node.config.executor)
+        executor = make_executor(node.config.executor)
+        executor.add_node(node)
+        spin_until_shutdown(executor, shutdown.future)
     except ConfigError as error:
         logger.fatal(f'invalid parameters: {error}')
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
-    except RCLError:
-        if rclpy.ok():
-            raise
-        # A publish racing the shutdown of the context by SIGINT/SIGTERM: a clean exit.
     finally:
         # Ctrl-C reaches the node twice under ros2 launch (the terminal's process group, then
         # launch itself): ignore further signals so teardown cannot be interrupted.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -119,6 +119,10 @@ def _check_type(name: str, value: Any) -> None:
             # would be a string, not a float, in a YAML file.
             raise ConfigError(f'{name} = {value!r} (integer): must be a double, '
                               f'write {value}.0')
+    if value is None:
+        # rclpy's value for an empty array '[]', which has no element type in ROS 2.
+        raise ConfigError(f'{name} = None (no value, as for an empty array []): '
+                          f'must be {wanted}')
     if not ok:
         raise ConfigError(f'{name} = {value!r} ({_type_name(value)}): must be {wanted}')
 
@@ -252,6 +256,9 @@ def load_parameter_file(path: str, node_name: str = NODE_NAME,
     except (yaml.YAMLError, ValueError) as error:  # ValueError: ints > 4300 digits
         reason = ' '.join(str(error).split())
         raise ConfigError(f'parameter file {path!r} is not valid YAML: {reason}') from None
+    except RecursionError:  # PyYAML composes nested collections recursively
+        raise ConfigError(f'parameter file {path!r} is not valid YAML: '
+                          'collections nested too deeply') from None
     if not isinstance(document, dict):
         raise ConfigError(f'parameter file {path!r}: expected a mapping of node names '
                           "to 'ros__parameters'")

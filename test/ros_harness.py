@@ -1,4 +1,5 @@
-"""Real-DDS test harness: iscm_node in its own process, listeners in this one.
+"""
+Real-DDS test harness: iscm_node in its own process, listeners in this one.
 
 Each :class:`NodeProcess` runs the installed ``iscm_node`` executable the way
 a user does (``--ros-args --params-file ...``) on a random ``ROS_DOMAIN_ID``
@@ -18,21 +19,20 @@ import threading
 import time
 from typing import Any, Callable, Optional
 
+from iscm_ros.geometry import Geometry
+from iscm_ros.kinematics import solve_state
 from pytest import approx
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from iscm_ros.geometry import Geometry
-from iscm_ros.kinematics import solve_state
-
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CONFIG = os.path.join(REPO, 'config', 'iscm.yaml')
 
 
 def node_executable() -> list[str]:
-    """The installed ``iscm_node`` (ISCM_NODE_EXECUTABLE overrides the PATH look-up)."""
+    """Return the installed ``iscm_node`` (ISCM_NODE_EXECUTABLE overrides the PATH look-up)."""
     explicit = os.environ.get('ISCM_NODE_EXECUTABLE')
     if explicit:
         return [explicit]
@@ -44,12 +44,12 @@ def node_executable() -> list[str]:
 
 
 def random_domain_id() -> int:
-    """A domain id from the range ROS 2 allows on Linux without port clashes."""
+    """Return a domain id from the range ROS 2 allows on Linux without port clashes."""
     return random.SystemRandom().randint(1, 101)
 
 
 def ros_environment(domain_id: int) -> dict[str, str]:
-    """The process environment for one isolated test domain."""
+    """Return the process environment for one isolated test domain."""
     env = dict(os.environ)
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -161,7 +161,7 @@ class Listener:
         self.node.create_subscription(message_type, topic, record, profile)
 
     def received(self, topic: str) -> list[Any]:
-        """The messages received on ``topic`` so far."""
+        """Return the messages received on ``topic`` so far."""
         with self.lock:
             return [message for _, message in self.messages.get(topic, [])]
 
@@ -249,3 +249,25 @@ def assert_matches_kinematics(joint_states: list, geometry: Geometry = Geometry(
         assert message.velocity[1] == approx(expected.slider_angular_velocity,
                                              rel=1e-9, abs=1e-12)
         assert message.velocity[2] == approx(expected.coupler_velocity, rel=1e-9, abs=1e-12)
+
+
+def get_parameters(listener: Listener, node_name: str, names: list[str],
+                   timeout: float = 10.0) -> dict[str, Any]:
+    """Call ``<node_name>/get_parameters``; returns {name: Python value} (None if unset)."""
+    from rcl_interfaces.srv import GetParameters
+    from rclpy.parameter import parameter_value_to_python
+
+    client = listener.node.create_client(GetParameters, f'{node_name}/get_parameters')
+    try:
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise TimeoutError(f'{node_name}/get_parameters not available')
+        future = client.call_async(GetParameters.Request(names=list(names)))
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        if not future.done():
+            raise TimeoutError(f'{node_name}/get_parameters did not answer')
+        values = future.result().values
+        return {name: parameter_value_to_python(value) for name, value in zip(names, values)}
+    finally:
+        listener.node.destroy_client(client)
