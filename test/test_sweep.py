@@ -8,14 +8,13 @@ import os
 import subprocess
 import sys
 
-import numpy as np
-import pytest
-
 from iscm_ros import multibody  # noqa: F401  (must exist: no skip if it is missing)
 from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import crank_motion, solve_states, STATE_FIELDS
 from iscm_ros.limits import limit_positions
 from iscm_ros.sweep import main
+import numpy as np
+import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HEADER = ('time,crank_angle,crank_velocity,crank_acceleration,slider_angle,'
