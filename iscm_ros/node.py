@@ -96,6 +96,7 @@ class IscmNode(Node):
         self.guarded_samples = 0
         self._rate_monitor = RateMonitor()
         self._ticks_to_markers = 1
+        self._marker_divider = self._config.marker_divider
 
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self._joint_state = JointState()
@@ -166,6 +167,7 @@ class IscmNode(Node):
         changed = {parameter.name for parameter in parameters}
         old_rate = self._config.publish_rate
         self._config = build_config({name: self.get_parameter(name).value for name in SPECS})
+        self._marker_divider = self._config.marker_divider
         if self._config.geometry != self._markers.geometry:
             self._markers.set_geometry(self._config.geometry)
             self._marker_array.markers = (self._markers.static.markers
@@ -230,10 +232,10 @@ class IscmNode(Node):
                                              self._float_fields):
             message.data = state[field]
             publisher.handle.publish(message)
-        if self._config.marker_divider:
+        if self._marker_divider:
             self._ticks_to_markers -= 1
             if self._ticks_to_markers <= 0:
-                self._ticks_to_markers = self._config.marker_divider
+                self._ticks_to_markers = self._marker_divider
                 self._markers.update(state, stamp)
                 self._marker_publisher.publish(self._marker_array)
 

@@ -70,9 +70,10 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   'coupler (L3) joints', read_only=True),
     ParameterSpec('frame_id', 'base_link', 'frame of the markers (ground O at its origin)',
                   read_only=True),
-    ParameterSpec('marker_divider', 10,
-                  'publish mechanism_markers every N-th tick; 0 disables them',
-                  minimum=0, maximum=1000000),
+    ParameterSpec('marker_rate', 10.0,
+                  'rate of mechanism_markers [Hz]: every N-th tick, '
+                  'N = max(1, round(publish_rate / marker_rate)); 0 disables them',
+                  minimum=0.0, maximum=MAX_PUBLISH_RATE),
     ParameterSpec('executor', 'events',
                   "rclpy executor: 'events' (EventsExecutor) or 'single_threaded'",
                   read_only=True),
@@ -95,8 +96,15 @@ class NodeConfig:
     publish_rate: float
     joint_names: tuple[str, str, str]
     frame_id: str
-    marker_divider: int
+    marker_rate: float
     executor: str
+
+    @property
+    def marker_divider(self) -> int:
+        """Publish markers every this many ticks; 0 when they are disabled."""
+        if self.marker_rate == 0.0:
+            return 0
+        return max(1, round(self.publish_rate / self.marker_rate))
 
 
 def _type_name(value: Any) -> str:
@@ -198,7 +206,7 @@ def build_config(values: Mapping[str, Any]) -> NodeConfig:
         publish_rate=merged['publish_rate'],
         joint_names=tuple(merged['joint_names']),
         frame_id=merged['frame_id'],
-        marker_divider=merged['marker_divider'],
+        marker_rate=merged['marker_rate'],
         executor=merged['executor'],
     )
 

@@ -151,7 +151,7 @@ typed_values = {
     'publish_rate': st.floats(min_value=-1.0, max_value=20000.0) | scalars,
     'joint_names': st.lists(st.text(max_size=4), max_size=4) | json_like,
     'frame_id': st.text(max_size=6) | scalars,
-    'marker_divider': st.integers(-5, 2_000_000) | scalars,
+    'marker_rate': st.floats(-5.0, 20000.0) | scalars,
     'executor': st.sampled_from(['events', 'single_threaded']) | scalars,
 }
 parameter_dicts = st.one_of(

@@ -27,7 +27,6 @@ def test_markers_follow_the_mechanism_and_reach_late_subscribers():
             arrays = listener.wait_for_messages('/viz/mechanism_markers', 5)
             states = listener.received('/viz/joint_states')
     assert len(arrays) >= 5
-    # 100 Hz / marker_divider 10 = 10 Hz.
     first, last = arrays[0], arrays[-1]
     ids = [m.id for m in last.markers]
     assert len(ids) == len(set(ids)) and len(ids) >= 6

@@ -195,17 +195,21 @@ def test_initial_crank_angle_any_finite():
 
 
 @pytest.mark.parametrize('value, part', [
-    (-1, 'within [0, 1000000]'), (1000001, 'within [0, 1000000]'),
-    (10.0, 'must be an integer'), (True, 'must be an integer'), ('10', 'must be an integer'),
+    (-1.0, 'within [0.0, 10000.0]'), (10001.0, 'within [0.0, 10000.0]'),
+    (10, 'write 10.0'), (True, 'must be a double'), ('10', 'must be a double'),
 ])
-def test_marker_divider(value, part):
-    message = config_error({'marker_divider': value})
-    assert message.startswith(f'marker_divider = {value!r}')
+def test_marker_rate(value, part):
+    message = config_error({'marker_rate': value})
+    assert message.startswith(f'marker_rate = {value!r}')
     assert part in message
 
 
-def test_marker_divider_zero_disables():
-    assert build_config({'marker_divider': 0}).marker_divider == 0
+@pytest.mark.parametrize('publish_rate, marker_rate, divider', [
+    (100.0, 10.0, 10), (1000.0, 10.0, 100), (100.0, 30.0, 3), (100.0, 500.0, 1),
+    (100.0, 0.0, 0)])
+def test_marker_rate_sets_the_tick_divider(publish_rate, marker_rate, divider):
+    config = build_config({'publish_rate': publish_rate, 'marker_rate': marker_rate})
+    assert config.marker_divider == divider
 
 
 @pytest.mark.parametrize('value, part', [

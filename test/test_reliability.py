@@ -243,7 +243,7 @@ BAD_FILES = [
     ('velocity_bool', params_text('crank_velocity: true'), ['crank_velocity', 'True', 'double']),
     ('velocity_too_big', params_text('crank_velocity: 20000.0'),
      ['crank_velocity', '20000.0', '10000.0']),
-    ('divider_double', params_text('marker_divider: 1.5'), ['marker_divider', '1.5', 'integer']),
+    ('marker_rate_integer', params_text('marker_rate: 5'), ['marker_rate', '5', 'double']),
     ('executor_unknown', params_text('executor: fast'), ['executor', "'fast'", "'events'"]),
     ('frame_empty', params_text("frame_id: ''"), ['frame_id', "''", 'empty']),
     # files that are not parameter files
@@ -344,7 +344,7 @@ BAD_SETS = [
     ({'crank_velocity': NAN}, ['crank_velocity', 'nan']),
     ({'crank_velocity': 1.0e9}, ['crank_velocity']),
     ({'crank_acceleration': -INF}, ['crank_acceleration']),
-    ({'marker_divider': -1}, ['marker_divider', '-1']),
+    ({'marker_rate': -1.0}, ['marker_rate', '-1.0']),
     ({'joint_names': ['x', 'y', 'z']}, ['joint_names', 'read-only']),
     ({'initial_crank_angle': 1.0}, ['initial_crank_angle', 'read-only']),
     ({'assembly_branch': 'negative'}, ['assembly_branch', 'read-only']),
