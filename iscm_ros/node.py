@@ -16,6 +16,7 @@ import sys
 from typing import Any, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
+from iscm_ros.cdr import joint_state_packer, pack_float64, packers_agree
 from iscm_ros.crank_timeline import CrankTimeline
 from iscm_ros.diagnostics import build_diagnostic_array, build_status, RateMonitor
 from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
@@ -108,6 +109,15 @@ class IscmNode(Node):
         self._float_publishers = [self.create_publisher(Float64, topic, qos)
                                   for topic in FLOAT_TOPICS]
         self._float_fields = [MechanismState._fields.index(topic) for topic in FLOAT_TOPICS]
+        # Pre-serialised publishing (iscm_ros.cdr), unless the middleware encodes otherwise.
+        self._pack_joint_state = joint_state_packer('', self._config.joint_names)
+        if not packers_agree(self._pack_joint_state, self._config.joint_names):
+            self._pack_joint_state = None
+            self.get_logger().info('middleware encoding differs from CDR little endian: '
+                                   'publishing typed messages')
+        self._publish_joint_state_raw = self._joint_state_publisher.handle.publish_raw
+        self._publish_floats_raw = [publisher.handle.publish_raw
+                                    for publisher in self._float_publishers]
         # One latched topic holds the whole picture (static parts + the latest moving
         # parts), so RViz or Foxglove joining late draws the complete mechanism.
         self._markers = MechanismMarkers(self._config.geometry, self._config.frame_id)
@@ -214,29 +224,34 @@ class IscmNode(Node):
         self._rate_monitor.tick(now_ns)
 
     def _publish(self, now_ns: int, state: MechanismState) -> None:
-        joint_state = self._joint_state
-        stamp = joint_state.header.stamp
-        stamp.sec, stamp.nanosec = divmod(now_ns, 1_000_000_000)
-        position = joint_state.position
-        velocity = joint_state.velocity
-        position[0] = state.crank_angle
-        position[1] = state.slider_angle
-        position[2] = state.coupler_length
-        velocity[0] = state.crank_velocity
-        velocity[1] = state.slider_angular_velocity
-        velocity[2] = state.coupler_velocity
-        # publisher.handle.publish: Publisher.publish minus its context manager and type check
-        # (the messages are ours, of the publishers' types).
-        self._joint_state_publisher.handle.publish(joint_state)
-        for message, publisher, field in zip(self._float_messages, self._float_publishers,
-                                             self._float_fields):
-            message.data = state[field]
-            publisher.handle.publish(message)
+        sec, nanosec = divmod(now_ns, 1_000_000_000)
+        if self._pack_joint_state is not None:
+            self._publish_joint_state_raw(self._pack_joint_state(
+                sec, nanosec, state.crank_angle, state.slider_angle, state.coupler_length,
+                state.crank_velocity, state.slider_angular_velocity, state.coupler_velocity))
+            for publish, field in zip(self._publish_floats_raw, self._float_fields):
+                publish(pack_float64(state[field]))
+        else:
+            joint_state = self._joint_state
+            joint_state.header.stamp.sec, joint_state.header.stamp.nanosec = sec, nanosec
+            joint_state.position[0] = state.crank_angle
+            joint_state.position[1] = state.slider_angle
+            joint_state.position[2] = state.coupler_length
+            joint_state.velocity[0] = state.crank_velocity
+            joint_state.velocity[1] = state.slider_angular_velocity
+            joint_state.velocity[2] = state.coupler_velocity
+            # publisher.handle.publish: Publisher.publish minus its context manager and
+            # type check (the messages are ours, of the publishers' types).
+            self._joint_state_publisher.handle.publish(joint_state)
+            for message, publisher, field in zip(self._float_messages, self._float_publishers,
+                                                 self._float_fields):
+                message.data = state[field]
+                publisher.handle.publish(message)
         if self._marker_divider:
             self._ticks_to_markers -= 1
             if self._ticks_to_markers <= 0:
                 self._ticks_to_markers = self._marker_divider
-                self._markers.update(state, stamp)
+                self._markers.update(state, now_ns)
                 self._marker_publisher.publish(self._marker_array)
 
     def _publish_diagnostics(self) -> None:
