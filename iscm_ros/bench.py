@@ -39,8 +39,6 @@ import argparse
 import json
 import math
 import os
-import random
-import shutil
 import signal
 import struct
 import subprocess
@@ -51,6 +49,7 @@ import time
 import timeit
 from typing import Any, Callable, Optional, Sequence
 
+from iscm_ros.ros_env import find_node_executable, isolated_environment, random_domain_id
 import numpy as np
 
 #: The Float64 topics, in iscm_node's order.
@@ -69,15 +68,9 @@ PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
 
 # --- where things are ---------------------------------------------------------------------
 def node_command() -> list[str]:
-    """Return the iscm_node command: ISCM_NODE_EXECUTABLE, PATH, next to python, ``-m``."""
-    explicit = os.environ.get('ISCM_NODE_EXECUTABLE')
-    if explicit:
-        return [explicit]
-    found = shutil.which('iscm_node') or shutil.which(
-        'iscm_node', path=os.path.dirname(sys.executable))
-    if found:
-        return [found]
-    return [sys.executable, '-m', 'iscm_ros.node']
+    """Return the iscm_node command: the installed executable, else ``python -m``."""
+    found = find_node_executable()
+    return [found] if found else [sys.executable, '-m', 'iscm_ros.node']
 
 
 def baseline_command() -> list[str]:
@@ -185,22 +178,9 @@ def machine_busy_seconds() -> float:
     return (sum(fields[:8]) - idle) / os.sysconf('SC_CLK_TCK')
 
 
-def random_domain_id(avoid: Sequence[int] = ()) -> int:
-    """Pick a domain id from the range ROS 2 allows on Linux, not one in ``avoid``."""
-    chooser = random.SystemRandom()
-    while True:
-        domain = chooser.randint(1, 101)
-        if domain not in avoid:
-            return domain
-
-
 def ros_environment(domain_id: int) -> dict[str, str]:
     """Return the environment of a node process on its own localhost-only domain."""
-    env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.pop('ROS_LOCALHOST_ONLY', None)
-    env['PYTHONUNBUFFERED'] = '1'
+    env = isolated_environment(domain_id)
     # ``python -m iscm_ros...`` must import this very package.
     root = os.path.dirname(PACKAGE_DIR)
     env['PYTHONPATH'] = os.pathsep.join(

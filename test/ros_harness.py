@@ -10,17 +10,16 @@ the test process through its own rclpy context.
 from __future__ import annotations
 
 import os
-import random
-import shutil
 import signal
 import subprocess
-import sys
 import threading
 import time
 from typing import Any, Callable, Optional
 
 from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import solve_state
+from iscm_ros.ros_env import find_node_executable, isolated_environment
+from iscm_ros.ros_env import random_domain_id  # noqa: F401 - the tests take it from here
 from pytest import approx
 import rclpy
 from rclpy.context import Context
@@ -33,30 +32,14 @@ CONFIG = os.path.join(REPO, 'config', 'iscm.yaml')
 
 def node_executable() -> list[str]:
     """Return the installed ``iscm_node`` (ISCM_NODE_EXECUTABLE overrides the PATH look-up)."""
-    explicit = os.environ.get('ISCM_NODE_EXECUTABLE')
-    if explicit:
-        return [explicit]
-    found = shutil.which('iscm_node') or shutil.which(
-        'iscm_node', path=os.path.dirname(sys.executable))
+    found = find_node_executable()
     if found is None:
         raise RuntimeError('iscm_node is not installed: run scripts/setup_venv.sh first')
     return [found]
 
 
-def random_domain_id() -> int:
-    """Return a domain id from the range ROS 2 allows on Linux without port clashes."""
-    return random.SystemRandom().randint(1, 101)
-
-
-def ros_environment(domain_id: int) -> dict[str, str]:
-    """Return the process environment for one isolated test domain."""
-    env = dict(os.environ)
-    env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.pop('ROS_LOCALHOST_ONLY', None)
-    env['PYTHONUNBUFFERED'] = '1'
-    env['RCUTILS_LOGGING_BUFFERED_STREAM'] = '0'
-    return env
+#: The process environment for one isolated test domain.
+ros_environment = isolated_environment
 
 
 class NodeProcess:
