@@ -167,6 +167,8 @@ def _check_strings(name: str, value: Any) -> None:
                               f'(crank, slider, coupler), got {len(names)}')
         if any(not joint.strip() for joint in names):
             raise ConfigError(f'{name} = {names!r}: joint names must not be empty')
+        if any('\0' in joint for joint in names):
+            raise ConfigError(f'{name} = {names!r}: a ROS string cannot hold a NUL character')
         if len(set(names)) != 3:
             raise ConfigError(f'{name} = {names!r}: joint names must be distinct')
 
