@@ -24,6 +24,9 @@ ASSEMBLY_BRANCHES = ('positive', 'negative')
 #: squared lengths of the closed form underflow to 0 or overflow to inf.
 MIN_LENGTH = 1.0e-9
 MAX_LENGTH = 1.0e6
+#: The shortest coupler must be at least this fraction of L1 + L2: closer to the
+#: assembly limit, R^2 - L4^2 is lost to rounding and the rates blow up as 1 / L3.
+MIN_COUPLER_FRACTION = 1.0e-6
 
 
 class GeometryError(ValueError):
@@ -99,6 +102,8 @@ def validate_geometry(ground_length: float, crank_length: float,
     L3 = sqrt(|AC|^2 - L4^2).  Over a revolution |AC| is smallest at
     theta2 = 0, where |AC| = |L1 - L2|.  The crank therefore turns fully with
     L3 > 0 everywhere iff ``slider_offset < |ground_length - crank_length|``.
+    That shortest coupler must also be at least :data:`MIN_COUPLER_FRACTION`
+    of L1 + L2, so that it is not lost to rounding.
     """
     for name, value in (('ground_length', ground_length), ('crank_length', crank_length),
                         ('slider_offset', slider_offset)):
@@ -115,3 +120,10 @@ def validate_geometry(ground_length: float, crank_length: float,
             f'slider_offset < |ground_length - crank_length| '
             f'({slider_offset!r} < {gap!r} fails), otherwise the mechanism '
             f'cannot assemble with coupler_length > 0 at every crank angle')
+    shortest = math.sqrt((gap - slider_offset) * (gap + slider_offset))
+    floor = MIN_COUPLER_FRACTION * (ground_length + crank_length)
+    if not shortest >= floor:
+        raise GeometryError(
+            f'slider_offset = {slider_offset!r} m is too close to |ground_length - '
+            f'crank_length| = {gap!r} m: the shortest coupler_length would be {shortest!r} m, '
+            f'need >= {MIN_COUPLER_FRACTION!r} (ground_length + crank_length) = {floor!r} m')

@@ -23,11 +23,11 @@ from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_sta
 from iscm_ros.limits import limit_positions
 from iscm_ros.markers import MechanismMarkers
 from iscm_ros.params import (build_config, check_value, ConfigError, load_parameter_file,
-                             NODE_NAME, NodeConfig, PARAMETERS, SPECS,
+                             NODE_NAME, NodeConfig, PARAMETERS, parse_yaml, SPECS,
                              unknown_parameter_warnings)
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -58,12 +58,9 @@ def _descriptor(name: str) -> ParameterDescriptor:
     # reason names the parameter and the fix (rclpy's own says only the two types).
     descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
                                      dynamic_typing=True)
-    if spec.maximum is not None and isinstance(spec.default, float):
+    if spec.maximum is not None:
         descriptor.floating_point_range = [FloatingPointRange(
             from_value=spec.minimum, to_value=spec.maximum, step=0.0)]
-    elif spec.maximum is not None and isinstance(spec.default, int):
-        descriptor.integer_range = [IntegerRange(
-            from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)]
     return descriptor
 
 
@@ -210,15 +207,18 @@ class IscmNode(Node):
                 'the crank at the new time')
             self._timeline.reanchor(now_ns, self._last_ns)
             self._rate_monitor.reset()
-        state = solve_state(self._config.geometry, *self._timeline.at(now_ns))
-        if not is_publishable(state, self._config):
+        self._last_ns = now_ns
+        try:
+            state = solve_state(self._config.geometry, *self._timeline.at(now_ns))
+        except (ArithmeticError, ValueError):  # what is_publishable would refuse, raised
+            state = None
+        if state is None or not is_publishable(state, self._config):
             self.guarded_samples += 1
             self._rate_monitor.guard(now_ns)
             self.get_logger().warning(
                 f'guarded an invalid sample ({self.guarded_samples} so far): {state}',
                 throttle_duration_sec=5.0)
             return
-        self._last_ns = now_ns
         self._last_state = state
         self._publish(now_ns, state)
         self._rate_monitor.tick(now_ns)
@@ -344,7 +344,7 @@ def check_command_line(args: list[str]) -> None:
         elif flag in ('-p', '--param') and ':=' in value:
             name, text = value.split(':=', 1)
             try:
-                values[name] = yaml.safe_load(text)
+                values[name] = parse_yaml(text)
             except yaml.YAMLError:
                 raise ConfigError(f'-p {value}: the value is not valid YAML') from None
     file_values = {}
@@ -354,6 +354,8 @@ def check_command_line(args: list[str]) -> None:
     for name, value in file_values.items():
         if name in SPECS:
             check_value(name, value)
+        elif name == 'use_sim_time' and not isinstance(value, bool):
+            raise ConfigError(f'use_sim_time = {value!r}: must be true or false')
 
 
 def main(args: Optional[list[str]] = None) -> int:
@@ -373,8 +375,8 @@ def main(args: Optional[list[str]] = None) -> int:
         executor = make_executor(node.config.executor)
         executor.add_node(node)
         spin_until_shutdown(executor, shutdown.future)
-    except ConfigError as error:
-        logger.fatal(f'invalid parameters: {error}')
+    except (ConfigError, ParameterException) as error:
+        logger.fatal(f'invalid parameters: {" ".join(str(error).split())}')
         return 1
     except ExternalShutdownException:
         pass

@@ -4,8 +4,8 @@ import math
 from pathlib import Path
 
 from hypothesis import given, settings, strategies as st
-from iscm_ros.geometry import (Geometry, GeometryError, MAX_LENGTH, MIN_LENGTH,
-                               validate_geometry)
+from iscm_ros.geometry import (Geometry, GeometryError, MAX_LENGTH, MIN_COUPLER_FRACTION,
+                               MIN_LENGTH, validate_geometry)
 from iscm_ros.kinematics import solve_state
 from iscm_ros.params import (
     build_config, check_value, ConfigError, load_parameter_file, MAX_CRANK_ACCELERATION,
@@ -77,8 +77,21 @@ def test_geometry_that_cannot_turn(ground, crank, offset):
 
 def test_geometry_just_inside_the_boundary_turns():
     gap = 0.030 - 0.010
-    validate_geometry(0.030, 0.010, math.nextafter(gap, 0.0))
+    floor = MIN_COUPLER_FRACTION * 0.040
+    inside = math.sqrt(gap * gap - (1.01 * floor) ** 2)
+    geometry = Geometry(0.030, 0.010, inside)
+    assert geometry.min_coupler_length >= floor
+    state = solve_state(geometry, 0.0, 15.0, 1.0)
+    assert all(math.isfinite(value) for value in state) and state.coupler_length > 0.0
     geometry_error(slider_offset=gap)
+
+
+@pytest.mark.parametrize('lengths', [(0.030, 0.010, math.nextafter(0.030 - 0.010, 0.0)),
+                                     (1.0, 3.0, 1.9999999999999998)])
+def test_geometry_too_close_to_the_boundary(lengths):
+    message = geometry_error(**dict(zip(('ground_length', 'crank_length', 'slider_offset'),
+                                        lengths)))
+    assert 'too close' in message and 'shortest coupler_length' in message
 
 
 @pytest.mark.parametrize('branch', ['Positive', 'pos', '', None, 1, '+'])
