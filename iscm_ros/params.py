@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import difflib
 import fnmatch
 import math
+import re
 from typing import Any, Mapping, Optional, Union
 
 from iscm_ros.geometry import ASSEMBLY_BRANCHES, check_length, Geometry, GeometryError
@@ -28,6 +29,35 @@ MAX_CRANK_ACCELERATION = 1.0e6
 EXECUTORS = ('events', 'single_threaded')
 
 Value = Union[float, int, str, list]
+
+
+class RosYamlLoader(yaml.SafeLoader):
+    """
+    PyYAML's safe loader with the scalar rules of ROS 2 parameter files.
+
+    PyYAML follows YAML 1.1, where ``1e3`` is a string, ``1_000`` an integer and
+    ``2024-01-01`` a date; rcl (libyaml plus strtol/strtod) reads a double, a string and
+    a string.  Integers and floats here are the YAML 1.2 core ones; no timestamps.
+    """
+
+
+RosYamlLoader.yaml_implicit_resolvers = {
+    first: [(tag, regexp) for tag, regexp in resolvers
+            if tag not in ('tag:yaml.org,2002:int', 'tag:yaml.org,2002:float',
+                           'tag:yaml.org,2002:timestamp')]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+RosYamlLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:int', re.compile(r'^[-+]?[0-9]+$'), list('-+0123456789'))
+RosYamlLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?'
+               r'|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$'),
+    list('-+.0123456789'))
+
+
+def parse_yaml(text: Any) -> Any:
+    """Parse YAML text or a stream with :class:`RosYamlLoader`."""
+    return yaml.load(text, Loader=RosYamlLoader)  # noqa: S506 - a SafeLoader subclass
 
 
 class ConfigError(ValueError):
@@ -48,10 +78,12 @@ class ParameterSpec:
 
 PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('ground_length', 0.030,
-                  'L1: distance O->C between crank pivot and slider pivot [m]', minimum=0.0),
-    ParameterSpec('crank_length', 0.010, 'L2: crank O->A [m]', minimum=0.0),
+                  'L1: distance O->C between crank pivot and slider pivot [m], '
+                  'within [1e-9, 1e6]; slider_offset < |ground_length - crank_length|'),
+    ParameterSpec('crank_length', 0.010, 'L2: crank O->A [m], within [1e-9, 1e6]'),
     ParameterSpec('slider_offset', 0.005,
-                  'L4: slider arm C->B, offset of the coupler line from C [m]', minimum=0.0),
+                  'L4: slider arm C->B, offset of the coupler line from C [m], '
+                  'within [1e-9, 1e6]'),
     ParameterSpec('assembly_branch', 'positive',
                   "assembly, the +/- root of paper Eq. 12: 'positive' (paper's, "
                   "theta3 = theta4 + 90 deg) or 'negative' (mirrored)", read_only=True),
@@ -258,7 +290,7 @@ def load_parameter_file(path: str, node_name: str = NODE_NAME,
     """
     try:
         with open(path, encoding='utf-8') as stream:
-            document = yaml.safe_load(stream)
+            document = parse_yaml(stream)
     except OSError as error:
         raise ConfigError(f'parameter file {path!r}: {error.strerror}') from None
     except UnicodeDecodeError as error:
