@@ -200,6 +200,8 @@ class MonitorState:
                 values[topic] = value
             else:
                 return Sample(joint.stamp_ns, values, 'sequence', entry.sequence)
+        if any(entry.sequence is not None for entry in joints):
+            return None  # a complete tick has not arrived yet: never mix two ticks
         return self._matched_by_value(joints)
 
     def _matched_by_value(self, joints: list[Received]) -> Optional[Sample]:

@@ -5,9 +5,9 @@ URDF describes a tree, and the ISCM is a closed loop, so the model holds
 the loop as two open chains from ``base_link`` that both end at the crank
 tip A::
 
-    base_link --crank_joint (revolute z, at O)--> crank_link
+    base_link --crank_joint (continuous z, at O)--> crank_link
         --crank_tip_joint (fixed, (L2, 0, 0))--> crank_tip              = A
-    base_link --slider_joint (revolute z, at C = (L1, 0, 0))--> slider_link
+    base_link --slider_joint (continuous z, at C = (L1, 0, 0))--> slider_link
         --slider_block_joint (fixed, (L4, 0, 0), yaw s*90 deg)--> slider_block  = B
         --coupler_joint (prismatic x)--> coupler_tip                    = A
 
@@ -249,10 +249,10 @@ def build_urdf(geometry: Geometry,
     # Velocity limits: |w4| <= L2 |w2| / min L3 and |L3'| <= L2 |w2| + L4 |w4| (kinematics).
     min_coupler = geometry.min_coupler_length
     slider_speed = crank * MAX_CRANK_VELOCITY / min_coupler
-    joint = _joint(robot, crank_joint, 'revolute', frame_id, CRANK_LINK)
+    joint = _joint(robot, crank_joint, 'continuous', frame_id, CRANK_LINK)
     _limit(joint, -math.pi, math.pi, MAX_CRANK_VELOCITY)
     _joint(robot, CRANK_TIP_JOINT, 'fixed', CRANK_LINK, CRANK_TIP, (crank, 0.0, 0.0))
-    joint = _joint(robot, slider_joint, 'revolute', frame_id, SLIDER_LINK, (ground, 0.0, 0.0))
+    joint = _joint(robot, slider_joint, 'continuous', frame_id, SLIDER_LINK, (ground, 0.0, 0.0))
     _limit(joint, -math.pi, math.pi, slider_speed)
     _joint(robot, SLIDER_BLOCK_JOINT, 'fixed', SLIDER_LINK, SLIDER_BLOCK, (offset, 0.0, 0.0),
            (0.0, 0.0, sign * 0.5 * math.pi))

@@ -45,7 +45,9 @@ def generate_launch_description():
             namespace=namespace,
             parameters=[{
                 'robot_description': ParameterValue(
-                    Command([urdf_tool, ' --params-file ', params_file]), value_type=str),
+                    # The node's own section of params_file: the URDF matches its geometry.
+                    Command([urdf_tool, ' --params-file ', params_file,
+                             ' --namespace /', namespace]), value_type=str),
                 'use_sim_time': use_sim_time,
             }],
             condition=IfCondition(LaunchConfiguration('robot_state_publisher')),

@@ -88,8 +88,8 @@ def test_joint_types_limits_and_inertials(tmp_path):
     geometry = GEOMETRIES[0]
     model = _load(build_urdf(geometry), tmp_path)
     joints = model.joint_map
-    assert joints['crank_joint'].type == 'revolute'
-    assert joints['slider_joint'].type == 'revolute'
+    assert joints['crank_joint'].type == 'continuous'
+    assert joints['slider_joint'].type == 'continuous'
     assert joints['coupler_joint'].type == 'prismatic'
     assert np.allclose(joints['crank_joint'].origin[:3, 3], [0.0, 0.0, 0.0])
     assert np.allclose(joints['slider_joint'].origin[:3, 3], [geometry.ground_length, 0, 0])
