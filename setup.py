@@ -20,7 +20,6 @@ data_files = [
 for target, pattern in (
     ('config', 'config/*.yaml'),
     ('launch', 'launch/*.launch.py'),
-    ('urdf', 'urdf/*'),
 ):
     matches = _files(pattern)
     if matches:

@@ -24,8 +24,8 @@
     joint_names: [crank_joint, slider_joint, coupler_joint]
     # frame of the RViz markers, O at its origin [read-only]
     frame_id: base_link
-    # rate of mechanism_markers [Hz] (every N-th tick, N = round(publish_rate /
-    # marker_rate)); 0 disables them
+    # rate of mechanism_markers [Hz] (every N-th tick,
+    # N = max(1, round(publish_rate / marker_rate))); 0 disables them
     marker_rate: 10.0
     # rclpy executor: 'events' or 'single_threaded' [read-only]
     executor: events

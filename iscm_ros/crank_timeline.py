@@ -6,8 +6,9 @@ from an anchor (t0 in integer nanoseconds) on every call, never integrated
 step by step.  The two motion terms are summed and reduced modulo 2 pi in
 exact rational arithmetic (the float parameters are exact binary fractions,
 the elapsed time an integer of nanoseconds, 2 pi a 320-bit fraction), so the
-only error is the final rounding to a float: a crank at 10^4 rad/s is still
-right to 1e-15 rad after a day, where a float product would have lost 1e-8.
+only errors are the last two roundings (the reduced phase, then theta2(t0) +
+phase): a crank at 10^4 rad/s is still right to 1e-15 rad after a day, where a
+float product would have lost 1e-8.
 Re-anchoring keeps the angle continuous across parameter changes and backward
 clock jumps.  ROS-free.
 """

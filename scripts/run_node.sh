@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Run the ISCM node from the development venv with the repo's parameters.
 # Extra arguments are appended after --ros-args, e.g.
-#   scripts/run_node.sh -p rate_hz:=50.0
+#   scripts/run_node.sh -p publish_rate:=50.0
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup_venv.sh"

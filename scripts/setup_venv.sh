@@ -64,13 +64,13 @@ fi
 
 # 2. The project itself, installed as a regular (non-editable) package:
 #    pip's editable modes install no data_files, so share/iscm_ros (config,
-#    launch, urdf, package.xml) and the ament index marker would be missing.
+#    launch, package.xml) and the ament index marker would be missing.
 #    It is built from a temporary copy so no build/ or *.egg-info lands in the
 #    work tree, and redone whenever any installed file changes (hash below).
 #    Tests run "python -m pytest" from the repo root, so they import the work
 #    tree's iscm_ros anyway; the console scripts in $VENV/bin use this copy.
 proj_items=(setup.py setup.cfg package.xml LICENSE resource iscm_ros config
-            launch urdf)
+            launch)
 present=()
 for item in "${proj_items[@]}"; do
     [ -e "$item" ] && present+=("$item")
@@ -86,7 +86,7 @@ if [ "$(cat "$proj_stamp" 2>/dev/null || true)" != "$proj_hash" ] \
     trap 'rm -rf "$src"' EXIT
     cp -r "${present[@]}" "$src/"
     find "$src" -name __pycache__ -prune -exec rm -rf {} +
-    # Remove stale data files so deleted config/launch/urdf files go away.
+    # Remove stale data files so deleted config/launch files go away.
     rm -rf "$VENV/share/iscm_ros"
     # --use-pep517: without a pyproject.toml pip would run "setup.py install",
     # which honours setup.cfg install_scripts ($VENV/lib/iscm_ros, off PATH).

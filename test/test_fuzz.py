@@ -37,8 +37,8 @@ def assert_solves(geometry: Geometry, crank_angle: float, crank_velocity: float,
     """
     Assert the state is finite, the coupler positive and the loop closed.
 
-    The loop closes to 1e-9 of the larger of L1 and L2: the node's own guard
-    (1e-9 L1) is stricter than rounding allows when L2 >> L1, see
+    The loop closes to 1e-9 of the larger of L1 and L2 (the node's own guard,
+    :func:`iscm_ros.node.is_publishable`, allows 1e-9 (L1 + L2)), see
     :func:`test_crank_much_longer_than_ground_passes_the_node_guard`.
     """
     state = solve_state(geometry, crank_angle, crank_velocity, crank_acceleration)

@@ -1,6 +1,5 @@
 """Tests of the numerical multibody ISCM model (iscm_ros.multibody)."""
 
-import importlib
 import math
 
 from iscm_ros.geometry import Geometry
@@ -198,13 +197,8 @@ def test_array_interface_broadcasts_and_matches_scalar():
 
 
 def test_matches_closed_form_kinematics():
-    try:
-        kinematics = importlib.import_module('iscm_ros.kinematics')
-    except ImportError:
-        pytest.skip('iscm_ros.kinematics not available yet')
-    solve_state = getattr(kinematics, 'solve_state', None)
-    if solve_state is None:
-        pytest.skip('iscm_ros.kinematics.solve_state not available yet')
+    from iscm_ros.kinematics import solve_state
+
     geometries = [Geometry(), Geometry(assembly_branch='negative')]
     geometries += list(_random_geometries(10, seed=19))
     angles = np.linspace(-np.pi, np.pi, 73)
