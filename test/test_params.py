@@ -480,3 +480,31 @@ def test_build_config_fuzz_plausible(values):
     state = solve_state(config.geometry, config.initial_crank_angle, config.crank_velocity,
                         config.crank_acceleration)
     assert all(math.isfinite(value) for value in state)
+
+
+@pytest.mark.parametrize('text, expected', [
+    ('1e3', 1000.0), ('1.0e3', 1000.0), ('-1.5e-3', -0.0015), ('50', 50), ('50.0', 50.0),
+    ('.5', 0.5), ('.inf', math.inf), ('1_000', '1_000'), ('2024-01-01', '2024-01-01'),
+    ('0x10', '0x10'), ('true', True), ('abc', 'abc')])
+def test_yaml_scalars_follow_ros_2_rules(text, expected):
+    from iscm_ros.params import parse_yaml
+    value = parse_yaml(text)
+    assert value == expected and type(value) is type(expected)
+
+
+def test_exponent_floats_in_a_parameter_file_are_doubles(tmp_path):
+    path = tmp_path / 'params.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    crank_acceleration: 1.0e3\n'
+                    '    crank_velocity: 1e1\n')
+    config = build_config(load_parameter_file(str(path)))
+    assert (config.crank_acceleration, config.crank_velocity) == (1000.0, 10.0)
+
+
+def test_command_line_is_checked_with_the_same_rules(tmp_path):
+    from iscm_ros.node import check_command_line
+    check_command_line(['iscm_node', '--ros-args', '-p', 'crank_velocity:=1e3'])
+    for bad in ('ground_length:=abc', 'publish_rate:=50', 'use_sim_time:=1',
+                'joint_names:=[a,1,c]'):
+        with pytest.raises(ConfigError) as info:
+            check_command_line(['iscm_node', '--ros-args', '-p', bad])
+        assert bad.split(':=')[0] in str(info.value)
