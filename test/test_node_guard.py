@@ -54,3 +54,45 @@ def test_is_publishable_refuses_nan_and_an_open_loop(iscm_node):
     assert not node_module.is_publishable(
         good._replace(coupler_length=good.coupler_length * (1 + 1e-6)), config)
     assert isinstance(good, MechanismState)
+
+
+def test_typed_fallback_publishes_the_same_data(monkeypatch):
+    """When the middleware's encoding is not ours, typed messages carry the same sample."""
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
+
+    monkeypatch.setattr(node_module, 'packers_agree', lambda pack, names: False)
+    context = Context()
+    rclpy.init(context=context, domain_id=random_domain_id(),
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    try:
+        iscm = node_module.IscmNode(context=context)
+        assert iscm._pack_joint_state is None
+        listener = rclpy.create_node('listener', context=context)
+        received = {'joint_states': [], 'coupler_length': []}
+        listener.create_subscription(JointState, 'joint_states',
+                                     received['joint_states'].append, 100)
+        listener.create_subscription(Float64, 'coupler_length',
+                                     lambda m: received['coupler_length'].append(m.data), 100)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(iscm)
+        executor.add_node(listener)
+        for _ in range(400):
+            executor.spin_once(timeout_sec=0.05)
+            if len(received['joint_states']) >= 20:
+                break
+        executor.shutdown()
+        listener.destroy_node()
+        iscm.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    messages = received['joint_states']
+    assert len(messages) >= 20
+    for message in messages:
+        expected = node_module.solve_state(iscm.config.geometry, message.position[0],
+                                           message.velocity[0])
+        assert message.position[2] == pytest.approx(expected.coupler_length, abs=1e-15)
+        assert list(message.name) == list(iscm.config.joint_names)
+    lengths = {m.position[2] for m in messages}
+    assert sum(value in lengths for value in received['coupler_length']) >= 10
