@@ -201,6 +201,12 @@ def _check_strings(name: str, value: Any) -> None:
             raise ConfigError(f'{name} = {names!r}: joint names must not be empty')
         if any('\0' in joint for joint in names):
             raise ConfigError(f'{name} = {names!r}: a ROS string cannot hold a NUL character')
+        try:
+            for joint in names:
+                joint.encode('utf-8')
+        except UnicodeEncodeError:
+            raise ConfigError(f'{name} = {names!r}: joint names must be valid UTF-8 text '
+                              '(no lone surrogates)') from None
         if len(set(names)) != 3:
             raise ConfigError(f'{name} = {names!r}: joint names must be distinct')
 

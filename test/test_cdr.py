@@ -12,8 +12,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 doubles = st.floats(allow_nan=False)
-# ROS strings are NUL-terminated (iscm_ros.params refuses NUL in joint_names).
-names = st.lists(st.text(st.characters(blacklist_characters='\0'), min_size=1, max_size=9),
+# ROS strings are NUL-terminated UTF-8 (iscm_ros.params refuses NUL and lone surrogates).
+names = st.lists(st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\0'),
+                         min_size=1, max_size=9),
                  min_size=3, max_size=3, unique=True)
 
 

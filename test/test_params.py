@@ -227,7 +227,7 @@ def test_marker_rate_sets_the_tick_divider(publish_rate, marker_rate, divider):
 
 @pytest.mark.parametrize('value, part', [
     (['a', 'b'], 'exactly 3 joints'), (['a', 'b', 'c', 'd'], 'exactly 3 joints'),
-    (['a', 'b\0', 'c'], 'NUL character'),
+    (['a', 'b\0', 'c'], 'NUL character'), (['a', '\ud800', 'c'], 'UTF-8'),
     ([], 'exactly 3 joints'), (['a', 'a', 'b'], 'distinct'), (['a', '', 'b'], 'not be empty'),
     (['a', '  ', 'b'], 'not be empty'), (['a', 'b', 3], 'list of strings'),
     ('crank_joint', 'list of strings'), (None, 'list of strings'),
