@@ -219,22 +219,21 @@ class MechanismMarkers:
     """
     The static and the preallocated dynamic markers of one ISCM.
 
-    Create once; publish :attr:`static` once (transient-local); per marker
-    tick call :meth:`update` and publish what it returns.  After a geometry
-    change call :meth:`set_geometry` and publish :attr:`static` again.
+    :attr:`complete` holds both (the same Marker objects), for one latched
+    topic: per marker tick call :meth:`update` and publish :attr:`complete`.
+    After a geometry change call :meth:`set_geometry`.
     """
 
     def __init__(self, geometry: Geometry, frame_id: str = 'base_link') -> None:
         self.frame_id = frame_id
-        self.geometry = geometry
-        self.static = build_static_markers(geometry, frame_id)
-        self.dynamic = build_dynamic_markers(geometry, frame_id)
+        self.set_geometry(geometry)
 
     def set_geometry(self, geometry: Geometry) -> MarkerArray:
-        """Adopt a new geometry; returns the rebuilt static array (to publish)."""
+        """Adopt a new geometry; returns the rebuilt static array."""
         self.geometry = geometry
         self.static = build_static_markers(geometry, self.frame_id)
         self.dynamic = build_dynamic_markers(geometry, self.frame_id)
+        self.complete = MarkerArray(markers=self.static.markers + self.dynamic.markers)
         return self.static
 
     def update(self, state: MechanismState, stamp: Stamp) -> MarkerArray:

@@ -20,7 +20,6 @@ from iscm_ros.cdr import joint_state_packer, pack_float64, packers_agree
 from iscm_ros.crank_timeline import CrankTimeline
 from iscm_ros.diagnostics import build_diagnostic_array, build_status, RateMonitor
 from iscm_ros.kinematics import loop_closure_residual, MechanismState, solve_state
-from iscm_ros.limits import limit_positions
 from iscm_ros.markers import MechanismMarkers
 from iscm_ros.params import (build_config, check_value, ConfigError, load_parameter_file,
                              NODE_NAME, NodeConfig, PARAMETERS, parse_yaml, SPECS,
@@ -118,8 +117,6 @@ class IscmNode(Node):
         # One latched topic holds the whole picture (static parts + the latest moving
         # parts), so RViz or Foxglove joining late draws the complete mechanism.
         self._markers = MechanismMarkers(self._config.geometry, self._config.frame_id)
-        self._marker_array = MarkerArray()
-        self._marker_array.markers = self._markers.static.markers + self._markers.dynamic.markers
         self._marker_publisher = self.create_publisher(
             MarkerArray, 'mechanism_markers',
             QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -145,7 +142,6 @@ class IscmNode(Node):
     def _describe(self) -> str:
         config = self._config
         geometry = config.geometry
-        limits = limit_positions(geometry)
         return (f'configured: ground_length={geometry.ground_length} m, '
                 f'crank_length={geometry.crank_length} m, '
                 f'slider_offset={geometry.slider_offset} m, '
@@ -153,12 +149,15 @@ class IscmNode(Node):
                 f'crank_velocity={config.crank_velocity} rad/s, '
                 f'crank_acceleration={config.crank_acceleration} rad/s^2, '
                 f'publish_rate={config.publish_rate} Hz; coupler_length '
-                f'{limits.min_coupler_length.value:.6g} m (crank 0 rad) to '
-                f'{limits.max_coupler_length.value:.6g} m (crank pi rad)')
+                f'{geometry.min_coupler_length:.6g} m (crank 0 rad) to '
+                f'{geometry.max_coupler_length:.6g} m (crank pi rad)')
 
     # --- parameters -----------------------------------------------------------------------
+    def _values_in_force(self) -> dict[str, Any]:
+        return {name: self.get_parameter(name).value for name in SPECS}
+
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        values = {name: self.get_parameter(name).value for name in SPECS}
+        values = self._values_in_force()
         values.update({parameter.name: parameter.value for parameter in parameters})
         try:
             build_config(values)
@@ -173,12 +172,10 @@ class IscmNode(Node):
     def _apply_parameters(self, parameters: list[Parameter]) -> None:
         changed = {parameter.name for parameter in parameters}
         old_rate = self._config.publish_rate
-        self._config = build_config({name: self.get_parameter(name).value for name in SPECS})
+        self._config = build_config(self._values_in_force())
         self._marker_divider = self._config.marker_divider
         if self._config.geometry != self._markers.geometry:
             self._markers.set_geometry(self._config.geometry)
-            self._marker_array.markers = (self._markers.static.markers
-                                          + self._markers.dynamic.markers)
         if changed & set(RUNTIME_CRANK_PARAMETERS):
             # Re-anchor now: the angle stays continuous, the new rates apply from here.
             now_ns = self.get_clock().now().nanoseconds
@@ -252,7 +249,7 @@ class IscmNode(Node):
             if self._ticks_to_markers <= 0:
                 self._ticks_to_markers = self._marker_divider
                 self._markers.update(state, now_ns)
-                self._marker_publisher.publish(self._marker_array)
+                self._marker_publisher.publish(self._markers.complete)
 
     def _publish_diagnostics(self) -> None:
         now_ns = self.get_clock().now().nanoseconds
