@@ -49,14 +49,10 @@ import time
 import timeit
 from typing import Any, Callable, Optional, Sequence
 
+from iscm_ros.node import FLOAT_TOPICS
 from iscm_ros.ros_env import find_node_executable, isolated_environment, random_domain_id
 import numpy as np
 
-#: The Float64 topics, in iscm_node's order.
-FLOAT_TOPICS = (
-    'coupler_length', 'coupler_velocity', 'coupler_acceleration',
-    'slider_angle', 'slider_angular_velocity', 'slider_angular_acceleration',
-)
 TOPICS = ('joint_states',) + FLOAT_TOPICS
 EXECUTOR_CHOICES = ('events', 'single_threaded')
 #: CDR: 4-byte encapsulation header, then header.stamp (int32 sec, uint32 nanosec).

@@ -19,6 +19,7 @@ from typing import Optional
 
 from iscm_ros.geometry import Geometry
 from iscm_ros.kinematics import crank_motion, solve_state
+from iscm_ros.node import FLOAT_TOPICS
 from iscm_ros.params import NODE_NAME
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -27,11 +28,6 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-
-FLOAT_TOPICS = (
-    'coupler_length', 'coupler_velocity', 'coupler_acceleration',
-    'slider_angle', 'slider_angular_velocity', 'slider_angular_acceleration',
-)
 
 
 class BaselineNode(Node):

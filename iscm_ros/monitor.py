@@ -30,6 +30,7 @@ import sys
 import time
 from typing import Any, Deque, Optional, Sequence, TextIO
 
+from iscm_ros.node import FLOAT_TOPICS
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
@@ -37,11 +38,6 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
-#: Float64 topics of iscm_node (the node's FLOAT_TOPICS, in its publishing order).
-FLOAT_TOPICS = (
-    'coupler_length', 'coupler_velocity', 'coupler_acceleration',
-    'slider_angle', 'slider_angular_velocity', 'slider_angular_acceleration',
-)
 JOINT_STATES = 'joint_states'
 #: Display order of the seven values of a sample (and crank_velocity).
 FIELDS = ('crank_angle', 'crank_velocity', 'slider_angle', 'slider_angular_velocity',
