@@ -234,6 +234,17 @@ def assert_matches_kinematics(joint_states: list, geometry: Geometry = Geometry(
         assert message.velocity[2] == approx(expected.coupler_velocity, rel=1e-9, abs=1e-12)
 
 
+def matches_kinematics(message: Any, geometry: Geometry, tolerance: float = 1e-12) -> bool:
+    """Return whether one JointState is the closed form of ``geometry`` at its crank angle."""
+    crank_angle, slider_angle, coupler_length = message.position
+    expected = solve_state(geometry, crank_angle, message.velocity[0], 0.0)
+    return (slider_angle == approx(expected.slider_angle, abs=tolerance)
+            and coupler_length == approx(expected.coupler_length, abs=tolerance)
+            and message.velocity[1] == approx(expected.slider_angular_velocity,
+                                              rel=1e-9, abs=1e-12)
+            and message.velocity[2] == approx(expected.coupler_velocity, rel=1e-9, abs=1e-12))
+
+
 def get_parameters(listener: Listener, node_name: str, names: list[str],
                    timeout: float = 10.0) -> dict[str, Any]:
     """Call ``<node_name>/get_parameters``; returns {name: Python value} (None if unset)."""

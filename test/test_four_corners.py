@@ -3,8 +3,8 @@
 import os
 
 from iscm_ros.params import build_config, load_parameter_file
-from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, random_domain_id,
-                         REPO)
+from ros_harness import (assert_matches_kinematics, Listener, matches_kinematics, NodeProcess,
+                         random_domain_id, REPO)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -45,6 +45,9 @@ def test_four_namespaced_mechanisms_do_not_interfere():
         own = {m.position[2] for m in messages}
         matched = [value in own for value in lengths[corner]]
         assert sum(matched) >= 50, corner
+        # ... and no sample of it is another corner's mechanism (front_left and front_right
+        # share their lengths, so equal coupler lengths alone would not tell them apart).
         for other in CORNERS:
             if other != corner:
-                assert not own & {m.position[2] for m in received[other]}, (corner, other)
+                strays = [m for m in messages if matches_kinematics(m, configs[other].geometry)]
+                assert not strays, (corner, other, strays[:1])
