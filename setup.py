@@ -3,7 +3,7 @@
 from glob import glob
 import os
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 package_name = 'iscm_ros'
 
@@ -28,7 +28,8 @@ for target, pattern in (
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name],
+    packages=find_packages(include=[package_name, package_name + '.*']),
+    package_data={package_name: ['py.typed']},
     data_files=data_files,
     install_requires=['setuptools', 'numpy', 'pyyaml'],
     extras_require={
@@ -50,11 +51,11 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'iscm_node = iscm_ros.node:main',
-            'iscm-sweep = iscm_ros.sweep:main',
-            'iscm-bench = iscm_ros.bench:main',
-            'iscm-monitor = iscm_ros.monitor:main',
-            'iscm-urdf = iscm_ros.urdf:main',
+            'iscm_node = iscm_ros.node.iscm_node:main',
+            'iscm-sweep = iscm_ros.tools.sweep:main',
+            'iscm-bench = iscm_ros.tools.bench:main',
+            'iscm-monitor = iscm_ros.tools.monitor:main',
+            'iscm-urdf = iscm_ros.tools.urdf:main',
         ],
     },
 )

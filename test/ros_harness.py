@@ -16,17 +16,16 @@ import threading
 import time
 from typing import Any, Callable, Optional
 
-from iscm_ros.geometry import Geometry
-from iscm_ros.kinematics import solve_state
-from iscm_ros.ros_env import find_node_executable, isolated_environment
-from iscm_ros.ros_env import random_domain_id  # noqa: F401 - the tests take it from here
+from iscm_ros.kinematics import Geometry, solve_state
+from iscm_ros.tools.ros_env import find_node_executable, isolated_environment
+from iscm_ros.tools.ros_env import random_domain_id  # noqa: F401, I100 - tests import it here
 from pytest import approx
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # this file is in test/
 CONFIG = os.path.join(REPO, 'config', 'iscm.yaml')
 
 

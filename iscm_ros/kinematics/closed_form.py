@@ -1,0 +1,242 @@
+"""
+Closed-form position, velocity and acceleration of the ISCM.
+
+Derivation (full version in docs/kinematics.md).  Let ``d = A - C`` with
+``A = L2 (cos th2, sin th2)`` and ``C = (L1, 0)``; let ``u = (cos th4, sin th4)``
+be the slider arm direction and ``n = (-sin th4, cos th4)`` its normal.  The
+loop O->A = O->C + C->B + B->A (paper Eq. 1-5) reads
+
+    d = L4 u + s L3 n,        s = +1 ('positive' branch), -1 ('negative')
+
+so ``d . u = L4`` (paper Eq. 8) and ``d . n = s L3``.  With R = |d|:
+
+* position:     L3 = sqrt(R^2 - L4^2)                          (replaces Eq. 6)
+                u  = (L4 d + s L3 J d) / R^2, J d = (dy, -dx)  (replaces Eq. 12)
+* velocity:     w4 = L2 w2 sin(th2 - th4) / (s L3)              (Eq. 16)
+                L3' = s L2 w2 cos(th2 - th4) - s L4 w4           (Eq. 15, 17)
+* acceleration: a4 = [L2 a2 sin(th2 - th4) + L2 w2^2 cos(th2 - th4)
+                      - L4 w4^2 - 2 (s L3') w4] / (s L3)         (Eq. 21)
+                L3'' = s [L2 a2 cos(th2 - th4) - L2 w2^2 sin(th2 - th4)
+                          - L4 a4] + L3 w4^2                     (replaces Eq. 20)
+
+The only divisor is L3 or R^2, both > 0 for every geometry that
+:func:`iscm_ros.kinematics.geometry.validate_geometry` accepts: none of the paper's
+removable singularities (cos th4 = 0 in Eq. 6, A = 0 in Eq. 12,
+sin th4 = 0 in Eq. 20) survive.
+
+Two paths compute the same formulas: :func:`solve_state` for one state with
+plain :mod:`math` (the node calls it every tick) and :func:`solve_states`
+for NumPy arrays (sweeps, analysis).  ROS-free.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from iscm_ros.kinematics.geometry import Geometry
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+TWO_PI = 2.0 * math.pi
+
+#: Names of the state fields, in the order used by CSV files and arrays.
+STATE_FIELDS = (
+    'crank_angle', 'crank_velocity', 'crank_acceleration',
+    'slider_angle', 'slider_angular_velocity', 'slider_angular_acceleration',
+    'coupler_length', 'coupler_velocity', 'coupler_acceleration',
+)
+
+
+class MechanismState(NamedTuple):
+    """
+    Full kinematic state of the ISCM at one instant (SI units).
+
+    Angles are wrapped to (-pi, pi].
+    """
+
+    crank_angle: float
+    """theta2 [rad]."""
+    crank_velocity: float
+    """omega2 [rad/s]."""
+    crank_acceleration: float
+    """alpha2 [rad/s^2]."""
+    slider_angle: float
+    """theta4, angle of the slider arm C->B [rad]."""
+    slider_angular_velocity: float
+    """omega4 [rad/s]."""
+    slider_angular_acceleration: float
+    """alpha4 [rad/s^2]."""
+    coupler_length: float
+    """L3, distance B->A along the coupler, always > 0 [m]."""
+    coupler_velocity: float
+    """dL3/dt [m/s]."""
+    coupler_acceleration: float
+    """d^2 L3/dt^2 [m/s^2]."""
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to (-pi, pi]; angles already inside are returned unchanged."""
+    if -math.pi < angle <= math.pi:
+        return angle
+    wrapped = math.pi - (math.pi - angle) % TWO_PI
+    # The modulo rounds up to TWO_PI itself when pi - angle is just below 0.
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+def crank_motion(initial_angle: float, velocity: float, acceleration: float,
+                 time: float) -> tuple[float, float, float]:
+    """
+    Crank angle, velocity and acceleration at ``time`` under constant alpha2.
+
+    theta2(t) = theta2(0) + omega2 t + alpha2 t^2 / 2 (unwrapped).
+    """
+    return (initial_angle + velocity * time + 0.5 * acceleration * time * time,
+            velocity + acceleration * time,
+            acceleration)
+
+
+def solve_state(geometry: Geometry, crank_angle: float,
+                crank_velocity: float = 0.0,
+                crank_acceleration: float = 0.0) -> MechanismState:
+    """
+    Solve the ISCM for one crank state with the closed form.
+
+    Parameters
+    ----------
+    geometry:
+        A validated :class:`~iscm_ros.kinematics.geometry.Geometry`.
+    crank_angle:
+        theta2 [rad], any real value.
+    crank_velocity:
+        omega2 [rad/s].
+    crank_acceleration:
+        alpha2 [rad/s^2].
+
+    Returns
+    -------
+    MechanismState
+        Positions, velocities and accelerations; angles wrapped.
+
+    """
+    ground = geometry.ground_length
+    crank = geometry.crank_length
+    offset = geometry.slider_offset
+    sign = 1.0 if geometry.assembly_branch == 'positive' else -1.0
+
+    cos2 = math.cos(crank_angle)
+    sin2 = math.sin(crank_angle)
+    dx = crank * cos2 - ground
+    dy = crank * sin2
+    r_squared = dx * dx + dy * dy
+    coupler = math.sqrt(r_squared - offset * offset)
+    signed_coupler = sign * coupler
+    # u = (L4 d + s L3 J d) / R^2, J d = (dy, -dx): one atan2, no singularity.
+    ux = (offset * dx + signed_coupler * dy) / r_squared
+    uy = (offset * dy - signed_coupler * dx) / r_squared
+    sin24 = sin2 * ux - cos2 * uy  # sin(theta2 - theta4)
+    cos24 = cos2 * ux + sin2 * uy  # cos(theta2 - theta4)
+
+    tip_speed = crank * crank_velocity
+    omega4 = tip_speed * sin24 / signed_coupler
+    signed_coupler_velocity = tip_speed * cos24 - offset * omega4
+
+    tangential = crank * crank_acceleration
+    centripetal = tip_speed * crank_velocity
+    alpha4 = (tangential * sin24 + centripetal * cos24 - offset * omega4 * omega4
+              - 2.0 * signed_coupler_velocity * omega4) / signed_coupler
+    signed_coupler_acceleration = (tangential * cos24 - centripetal * sin24
+                                   - offset * alpha4
+                                   + signed_coupler * omega4 * omega4)
+    return MechanismState(
+        wrap_angle(crank_angle), crank_velocity, crank_acceleration,
+        math.atan2(uy, ux), omega4, alpha4,
+        coupler, sign * signed_coupler_velocity,
+        sign * signed_coupler_acceleration)
+
+
+#: Samples per NumPy pass of :func:`solve_states`: small enough for the ~20
+#: temporaries to stay in cache (about 1.3x faster at 10^6 samples than one pass).
+CHUNK_SAMPLES = 16384
+
+
+def solve_states(geometry: Geometry, crank_angle: ArrayLike,
+                 crank_velocity: ArrayLike = 0.0,
+                 crank_acceleration: ArrayLike = 0.0
+                 ) -> dict[str, NDArray[np.float64]]:
+    """
+    Vectorised :func:`solve_state` over broadcastable arrays.
+
+    Returns a dict keyed by :data:`STATE_FIELDS` of float64 arrays of the
+    broadcast shape.  Agrees with :func:`solve_state` to rounding.
+    """
+    inputs = np.broadcast_arrays(np.asarray(crank_angle, dtype=np.float64),
+                                 np.asarray(crank_velocity, dtype=np.float64),
+                                 np.asarray(crank_acceleration, dtype=np.float64))
+    shape = inputs[0].shape
+    theta2, omega2, alpha2 = (np.ravel(array) for array in inputs)
+    outputs = np.empty((len(STATE_FIELDS), theta2.size))
+    for start in range(0, theta2.size, CHUNK_SAMPLES):
+        chunk = slice(start, start + CHUNK_SAMPLES)
+        _solve_chunk(geometry, theta2[chunk], omega2[chunk], alpha2[chunk], outputs[:, chunk])
+    return {field: outputs[index].reshape(shape) for index, field in enumerate(STATE_FIELDS)}
+
+
+def _solve_chunk(geometry: Geometry, theta2: NDArray[np.float64],
+                 omega2: NDArray[np.float64], alpha2: NDArray[np.float64],
+                 out: NDArray[np.float64]) -> None:
+    """Fill ``out`` (one row per STATE_FIELDS entry) with the states of 1-D inputs."""
+    ground = geometry.ground_length
+    crank = geometry.crank_length
+    offset = geometry.slider_offset
+    sign = geometry.branch_sign
+
+    cos2 = np.cos(theta2)
+    sin2 = np.sin(theta2)
+    dx = crank * cos2 - ground
+    dy = crank * sin2
+    r_squared = dx * dx + dy * dy
+    coupler = np.sqrt(r_squared - offset * offset)
+    signed_coupler = sign * coupler
+    ux = (offset * dx + signed_coupler * dy) / r_squared
+    uy = (offset * dy - signed_coupler * dx) / r_squared
+    sin24 = sin2 * ux - cos2 * uy
+    cos24 = cos2 * ux + sin2 * uy
+
+    tip_speed = crank * omega2
+    omega4 = tip_speed * sin24 / signed_coupler
+    signed_coupler_velocity = tip_speed * cos24 - offset * omega4
+
+    tangential = crank * alpha2
+    centripetal = tip_speed * omega2
+    alpha4 = (tangential * sin24 + centripetal * cos24 - offset * omega4 * omega4
+              - 2.0 * signed_coupler_velocity * omega4) / signed_coupler
+    signed_coupler_acceleration = (tangential * cos24 - centripetal * sin24
+                                   - offset * alpha4
+                                   + signed_coupler * omega4 * omega4)
+    wrapped = np.pi - np.mod(np.pi - theta2, TWO_PI)
+    inside = (theta2 > -np.pi) & (theta2 <= np.pi)
+    out[0] = np.where(inside, theta2, np.where(wrapped == -np.pi, np.pi, wrapped))
+    out[1] = omega2
+    out[2] = alpha2
+    out[3] = np.arctan2(uy, ux)
+    out[4] = omega4
+    out[5] = alpha4
+    out[6] = coupler
+    out[7] = sign * signed_coupler_velocity
+    out[8] = sign * signed_coupler_acceleration
+
+
+def loop_closure_residual(geometry: Geometry, state: MechanismState) -> float:
+    """
+    Distance between A via the crank and A via slider arm + coupler [m].
+
+    ``|L2 e(th2) - (C + L4 u(th4) + s L3 n(th4))|``: zero for a valid state.
+    """
+    cos4 = math.cos(state.slider_angle)
+    sin4 = math.sin(state.slider_angle)
+    signed_coupler = geometry.branch_sign * state.coupler_length
+    ax = geometry.ground_length + geometry.slider_offset * cos4 - signed_coupler * sin4
+    ay = geometry.slider_offset * sin4 + signed_coupler * cos4
+    return math.hypot(geometry.crank_length * math.cos(state.crank_angle) - ax,
+                      geometry.crank_length * math.sin(state.crank_angle) - ay)

@@ -1,0 +1,1 @@
+"""The rclpy shell: the node, its start-up and executor, publishing, diagnostics, markers."""

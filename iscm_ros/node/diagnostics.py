@@ -1,0 +1,276 @@
+"""
+Health of iscm_node as a ``diagnostic_msgs/DiagnosticStatus``.
+
+:class:`RateMonitor` records the node-clock time of every published tick
+(and of every guarded, i.e. suppressed, sample) in fixed-size ring buffers:
+O(1) and allocation-free per tick.  :meth:`RateMonitor.stats` summarises the
+last window (default 1 s, widened to at least 4 nominal periods so that slow
+rates still have samples):
+
+* achieved rate = (n - 1) / max(t_last - t_first, now - t_first - T), over
+  the n ticks in the window, T = 1 / publish_rate.  For a steady stream the
+  second term never wins (now - t_last < T), so there is no quantisation
+  error; when ticks stop it makes the rate fall as time passes.
+* period jitter = |t_i - t_(i-1) - T|: its median, 99th percentile and
+  maximum over the window.
+
+:func:`build_status` turns these and the last published state into a level.
+Thresholds, checked in this order (the first ERROR wins, WARN reasons add up):
+
+=====  ==================================================================
+level  condition
+=====  ==================================================================
+ERROR  no sample published in the window
+ERROR  achieved rate < 50 % of publish_rate (:data:`ERROR_RATE_FRACTION`)
+ERROR  last coupler_length outside [min, max] by more than 1e-9 L1
+WARN   achieved rate < 95 % of publish_rate (:data:`WARN_RATE_FRACTION`)
+WARN   one or more guarded samples in the window
+OK     otherwise
+=====  ==================================================================
+
+The coupler margins to its true limits are reported, not judged: L3 reaches
+both limits every revolution (at theta2 = 0 and pi), so a "near a limit"
+warning would fire twice per turn.  Right after a change of publish_rate
+the window mixes the two rates and may WARN for one window.  ROS-free
+except for the message types.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Optional, Sequence
+
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from iscm_ros.kinematics import MechanismState
+from iscm_ros.parameters import NodeConfig
+import numpy as np
+
+WARN_RATE_FRACTION = 0.95
+ERROR_RATE_FRACTION = 0.50
+#: A coupler length this fraction of L1 outside its true limits is an ERROR.
+COUPLER_LIMIT_TOLERANCE = 1e-9
+#: The window covers at least this many nominal periods.
+MIN_WINDOW_PERIODS = 4
+#: Default ring capacity: a full 1 s window at the highest publish_rate (10 kHz).
+DEFAULT_CAPACITY = 16384
+
+OK = DiagnosticStatus.OK
+WARN = DiagnosticStatus.WARN
+ERROR = DiagnosticStatus.ERROR
+
+
+class RateStats(NamedTuple):
+    """Summary of the ticks in one window (SI units; NaN where undefined)."""
+
+    expected_rate: float
+    """publish_rate the period jitter is measured against [Hz]."""
+    window: float
+    """Length of the window [s]."""
+    samples: int
+    """Published ticks in the window."""
+    achieved_rate: float
+    """[Hz]; 0.0 with fewer than two ticks."""
+    jitter_p50: float
+    """Median period jitter [s]."""
+    jitter_p99: float
+    """99th percentile of the period jitter [s]."""
+    jitter_max: float
+    """Largest period jitter [s]."""
+    last_age: float
+    """Time since the last tick [s]; inf before the first."""
+    guarded: int
+    """Guarded samples in the window."""
+
+
+class _Ring:
+    """The last ``capacity`` integers appended, O(1) per append."""
+
+    def __init__(self, capacity: int) -> None:
+        self._values = [0] * capacity
+        self._capacity = capacity
+        self._next = 0
+        self.count = 0
+
+    def append(self, value: int) -> None:
+        index = self._next
+        self._values[index] = value
+        self._next = index + 1 if index + 1 < self._capacity else 0
+        self.count += 1
+
+    def recent(self) -> np.ndarray:
+        """Return the stored values, oldest first."""
+        if self.count < self._capacity:
+            return np.array(self._values[:self.count], dtype=np.int64)
+        return np.array(self._values[self._next:] + self._values[:self._next], dtype=np.int64)
+
+    def clear(self) -> None:
+        self._next = 0
+        self.count = 0
+
+
+class RateMonitor:
+    """
+    Tick times of the node in ring buffers, summarised per window.
+
+    Call :meth:`tick` for every published sample and :meth:`guard` for every
+    guarded one, with the node-clock time in integer nanoseconds; call
+    :meth:`stats` (e.g. at 1 Hz) with the same clock.
+    """
+
+    def __init__(self, window: float = 1.0, capacity: int = DEFAULT_CAPACITY) -> None:
+        if not window > 0.0 or capacity < 2:
+            raise ValueError('RateMonitor needs window > 0 s and capacity >= 2')
+        self.window_ns = int(round(window * 1e9))
+        self._ticks = _Ring(capacity)
+        self._guarded = _Ring(min(capacity, 1024))
+
+    @property
+    def total_ticks(self) -> int:
+        """Ticks recorded since creation (or :meth:`reset`)."""
+        return self._ticks.count
+
+    def tick(self, now_ns: int) -> None:
+        """Record a published sample at ``now_ns``."""
+        self._ticks.append(now_ns)
+
+    def guard(self, now_ns: int) -> None:
+        """Record a guarded (not published) sample at ``now_ns``."""
+        self._guarded.append(now_ns)
+
+    def reset(self) -> None:
+        """Forget every tick (e.g. after the clock jumped back)."""
+        self._ticks.clear()
+        self._guarded.clear()
+
+    def stats(self, now_ns: int, expected_rate: float) -> RateStats:
+        """Summarise the window that ends at ``now_ns`` against ``expected_rate`` [Hz]."""
+        period_ns = 1e9 / expected_rate
+        window_ns = max(self.window_ns, int(math.ceil(MIN_WINDOW_PERIODS * period_ns)))
+        start_ns = now_ns - window_ns
+        recorded = self._ticks.recent()
+        ticks = recorded[(recorded > start_ns) & (recorded <= now_ns)]
+        guarded = self._guarded.recent()
+        guarded_count = int(np.count_nonzero((guarded > start_ns) & (guarded <= now_ns)))
+        samples = int(ticks.size)
+        nan = math.nan
+        if samples == 0:
+            age = (now_ns - int(recorded[-1])) * 1e-9 if recorded.size else math.inf
+            return RateStats(expected_rate, window_ns * 1e-9, 0, 0.0, nan, nan, nan, age,
+                             guarded_count)
+        first = int(ticks[0])
+        last = int(ticks[-1])
+        age = (now_ns - last) * 1e-9
+        if samples == 1:
+            return RateStats(expected_rate, window_ns * 1e-9, 1, 0.0, nan, nan, nan, age,
+                             guarded_count)
+        span = max(float(last - first), float(now_ns - first) - period_ns)
+        jitter = np.abs(np.diff(ticks).astype(np.float64) - period_ns) * 1e-9
+        p50, p99 = np.percentile(jitter, [50.0, 99.0])
+        return RateStats(expected_rate, window_ns * 1e-9, samples,
+                         (samples - 1) * 1e9 / span, float(p50), float(p99),
+                         float(jitter.max()), age, guarded_count)
+
+
+def _format(value: float, scale: float = 1.0, digits: int = 6) -> str:
+    if math.isnan(value):
+        return 'n/a'
+    if math.isinf(value):
+        return 'inf'
+    return f'{value * scale:.{digits}g}'
+
+
+def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: RateStats,
+                 guarded_samples: int, state: Optional[MechanismState]) -> DiagnosticStatus:
+    """
+    Judge the health of the node (thresholds in the module docstring).
+
+    Parameters
+    ----------
+    name:
+        Status name, e.g. ``'iscm_node: kinematics'``.
+    hardware_id:
+        e.g. the node's fully qualified name.
+    config:
+        The parameters in force (publish_rate, geometry).
+    rate_stats:
+        :meth:`RateMonitor.stats` of the window just ended.
+    guarded_samples:
+        Guarded samples since the start (the node's counter); the ones
+        inside the window come from ``rate_stats.guarded``.
+    state:
+        The last published state, or None before the first.
+
+    """
+    geometry = config.geometry
+    rate = config.publish_rate
+    achieved = rate_stats.achieved_rate
+    errors = []
+    warnings = []
+    if rate_stats.samples == 0:
+        errors.append(f'no sample published in the last {rate_stats.window:.3g} s')
+    elif achieved < ERROR_RATE_FRACTION * rate:
+        errors.append(f'rate {achieved:.4g} Hz < {ERROR_RATE_FRACTION:.0%} of '
+                      f'publish_rate {rate:.4g} Hz')
+    elif achieved < WARN_RATE_FRACTION * rate:
+        warnings.append(f'rate {achieved:.4g} Hz < {WARN_RATE_FRACTION:.0%} of '
+                        f'publish_rate {rate:.4g} Hz')
+    margin_min = margin_max = math.nan
+    if state is not None:
+        margin_min = state.coupler_length - geometry.min_coupler_length
+        margin_max = geometry.max_coupler_length - state.coupler_length
+        tolerance = COUPLER_LIMIT_TOLERANCE * geometry.ground_length
+        if not (margin_min >= -tolerance and margin_max >= -tolerance):
+            errors.append(f'coupler_length {state.coupler_length:.9g} m outside its limits '
+                          f'[{geometry.min_coupler_length:.9g}, '
+                          f'{geometry.max_coupler_length:.9g}] m')
+    if rate_stats.guarded:
+        warnings.append(f'{rate_stats.guarded} guarded sample(s) in the last '
+                        f'{rate_stats.window:.3g} s')
+
+    status = DiagnosticStatus()
+    status.name = name
+    status.hardware_id = hardware_id
+    if errors:
+        status.level = ERROR
+        status.message = '; '.join(errors + warnings)
+    elif warnings:
+        status.level = WARN
+        status.message = '; '.join(warnings)
+    else:
+        status.level = OK
+        status.message = f'publishing at {achieved:.4g} Hz'
+    values = [
+        ('achieved rate [Hz]', _format(achieved)),
+        ('publish_rate [Hz]', _format(rate)),
+        ('window [s]', _format(rate_stats.window)),
+        ('samples in window', str(rate_stats.samples)),
+        ('period jitter p50 [ms]', _format(rate_stats.jitter_p50, 1e3, 4)),
+        ('period jitter p99 [ms]', _format(rate_stats.jitter_p99, 1e3, 4)),
+        ('period jitter max [ms]', _format(rate_stats.jitter_max, 1e3, 4)),
+        ('last sample age [ms]', _format(rate_stats.last_age, 1e3, 4)),
+        ('guarded samples in window', str(rate_stats.guarded)),
+        ('guarded samples total', str(guarded_samples)),
+        ('coupler_length [m]', _format(math.nan if state is None else state.coupler_length,
+                                       digits=9)),
+        ('coupler margin to min [m]', _format(margin_min, digits=9)),
+        ('coupler margin to max [m]', _format(margin_max, digits=9)),
+        ('min_coupler_length [m]', _format(geometry.min_coupler_length, digits=9)),
+        ('max_coupler_length [m]', _format(geometry.max_coupler_length, digits=9)),
+        ('ground_length [m]', repr(geometry.ground_length)),
+        ('crank_length [m]', repr(geometry.crank_length)),
+        ('slider_offset [m]', repr(geometry.slider_offset)),
+        ('assembly_branch', geometry.assembly_branch),
+    ]
+    status.values = [KeyValue(key=key, value=value) for key, value in values]
+    return status
+
+
+def build_diagnostic_array(statuses: Sequence[DiagnosticStatus], stamp_ns: int
+                           ) -> DiagnosticArray:
+    """Wrap ``statuses`` in a DiagnosticArray stamped ``stamp_ns`` (for /diagnostics)."""
+    array = DiagnosticArray()
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    array.header.stamp = Time(sec=sec, nanosec=nanosec)
+    array.status = list(statuses)
+    return array

@@ -1,0 +1,1 @@
+"""Command-line tools: sweep and figures, URDF, monitor, benchmark."""

@@ -1,0 +1,94 @@
+"""
+The straightforward ISCM publisher that ``iscm-bench`` measures iscm_node against.
+
+Written the way a first ROS 2 node usually is: a ``SingleThreadedExecutor``
+through :func:`rclpy.spin`, ``clock.now()`` and a new message object for every
+publish, :func:`iscm_ros.kinematics.solve_state` on every tick.  It publishes
+the same seven topics with the same QoS (RELIABLE, depth 10) and reads the same
+parameter file, so the two nodes differ only in how they are built.  Not for
+production use: no parameter validation, no sim-time or clock-jump handling.
+
+Run it as ``python -m iscm_ros.tools.bench_baseline --ros-args --params-file
+config/iscm.yaml -p publish_rate:=1000.0``.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Optional
+
+from iscm_ros.interface import DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC, NODE_NAME
+from iscm_ros.kinematics import crank_motion, Geometry, solve_state
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+
+class BaselineNode(Node):
+    """Seven publishers on a timer, built the straightforward way."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=True)
+
+        def value(name: str, default):
+            return self.get_parameter_or(name, Parameter(name, value=default)).value
+
+        self.geometry = Geometry(value('ground_length', 0.030), value('crank_length', 0.010),
+                                 value('slider_offset', 0.005),
+                                 value('assembly_branch', 'positive'))
+        self.initial_angle = value('initial_crank_angle', 0.0)
+        self.velocity = value('crank_velocity', 15.0)
+        self.acceleration = value('crank_acceleration', 0.0)
+        self.joint_names = list(value('joint_names',
+                                      list(DEFAULT_JOINT_NAMES)))
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.joint_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
+        self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
+                                 for topic in FLOAT_TOPICS}
+        self.start_ns: Optional[int] = None
+        self.create_timer(1.0 / value('publish_rate', 100.0), self.tick)
+
+    def tick(self) -> None:
+        """Solve the mechanism at the clock time and publish every topic."""
+        now = self.get_clock().now()
+        if self.start_ns is None:
+            self.start_ns = now.nanoseconds
+        elapsed = (now.nanoseconds - self.start_ns) * 1e-9
+        state = solve_state(self.geometry, *crank_motion(
+            self.initial_angle, self.velocity, self.acceleration, elapsed))
+        joint_state = JointState()
+        joint_state.header.stamp = now.to_msg()
+        joint_state.name = self.joint_names
+        joint_state.position = [state.crank_angle, state.slider_angle, state.coupler_length]
+        joint_state.velocity = [state.crank_velocity, state.slider_angular_velocity,
+                                state.coupler_velocity]
+        self.joint_publisher.publish(joint_state)
+        for topic, publisher in self.float_publishers.items():
+            message = Float64()
+            message.data = getattr(state, topic)
+            publisher.publish(message)
+
+
+def main(args: Optional[list[str]] = None) -> int:
+    """Run the baseline node until SIGINT/SIGTERM; 0 on a clean exit."""
+    rclpy.init(args=args)
+    node = BaselineNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # a publish racing the shutdown of the context
+        if rclpy.ok():
+            raise
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,65 @@
+"""iscm_node's markers and diagnostics over real DDS."""
+
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from iscm_ros.kinematics import Geometry, solve_state
+from iscm_ros.node.markers import mechanism_points
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from ros_harness import Listener, NodeProcess, random_domain_id
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def test_markers_follow_the_mechanism_and_reach_late_subscribers():
+    domain = random_domain_id()
+    with NodeProcess(domain, namespace='/viz', parameters={'frame_id': 'strut_base'}):
+        with Listener(domain) as listener:
+            listener.subscribe('/viz/joint_states', JointState)
+            listener.wait_for_messages('/viz/joint_states', 5)
+            # Joining late: the latched topic still delivers the full picture at once.
+            time.sleep(0.5)
+            listener.subscribe('/viz/mechanism_markers', MarkerArray, qos=LATCHED)
+            arrays = listener.wait_for_messages('/viz/mechanism_markers', 5)
+            states = listener.received('/viz/joint_states')
+    assert len(arrays) >= 5
+    first, last = arrays[0], arrays[-1]
+    ids = [m.id for m in last.markers]
+    assert len(ids) == len(set(ids)) and len(ids) >= 6
+    assert {m.header.frame_id for m in last.markers} == {'strut_base'}
+    # The moving markers carry the state of the JointState with the same stamp.
+    by_stamp = {(m.header.stamp.sec, m.header.stamp.nanosec): m for m in states}
+    matched = 0
+    for array in arrays:
+        stamps = {(m.header.stamp.sec, m.header.stamp.nanosec) for m in array.markers
+                  if m.header.stamp.sec}
+        for stamp in stamps & by_stamp.keys():
+            joint_state = by_stamp[stamp]
+            state = solve_state(Geometry(), joint_state.position[0], joint_state.velocity[0])
+            points = mechanism_points(Geometry(), state)
+            coordinates = {(round(p.x, 12), round(p.y, 12)) for m in array.markers
+                           for p in m.points}
+            assert (round(points.a[0], 12), round(points.a[1], 12)) in coordinates
+            assert (round(points.b[0], 12), round(points.b[1], 12)) in coordinates
+            matched += 1
+    assert matched >= 1
+    assert first.markers and all(m.ns == 'iscm' for m in first.markers)
+
+
+def test_diagnostics_report_the_achieved_rate():
+    domain = random_domain_id()
+    with Listener(domain) as listener, NodeProcess(domain, namespace='/diag',
+                                                   parameters={'publish_rate': 200.0}):
+        listener.subscribe('/diagnostics', DiagnosticArray)
+        arrays = listener.wait_for_messages('/diagnostics', 3, timeout=10.0)
+    assert len(arrays) >= 3
+    status = arrays[-1].status[0]
+    assert status.hardware_id == '/diag/iscm_node'
+    values = {kv.key: kv.value for kv in status.values}
+    assert status.level == DiagnosticStatus.OK, (status.message, values)
+    assert abs(float(values['achieved rate [Hz]']) - 200.0) < 10.0, values
+    assert float(values['publish_rate [Hz]']) == 200.0
+    assert values['guarded samples total'] == '0'

@@ -1,0 +1,99 @@
+"""
+Smoke test of iscm-bench: one tiny real run, every figure present and finite.
+
+Runs the bench the way a user does (its own process, real DDS, the node and the
+baseline each in their own process on a random domain) with the smallest
+settings.  It checks the report's shape, never the performance targets: timing
+figures depend on the machine.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+from iscm_ros.tools import bench
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+NODE_KEYS = ('achieved_rate_hz', 'achieved_rate_fraction', 'period_dev_p50_ms',
+             'period_dev_p99_ms', 'period_dev_max_ms', 'cpu_cores', 'latency_p50_ms',
+             'latency_p99_ms')
+KINEMATICS_KEYS = ('scalar_us', 'vectorised_states_per_s', 'numerical_us',
+                   'numerical_over_scalar')
+
+
+def _finite(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and math.isfinite(value)
+
+
+def test_bench_json_has_every_figure_finite():
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join([REPO] + [p for p in env.get('PYTHONPATH', '')
+                                                  .split(os.pathsep) if p])
+    result = subprocess.run(
+        [sys.executable, '-m', 'iscm_ros.tools.bench', '--duration', '1', '--warmup', '0.3',
+         '--rates', '200', '--executor', 'events', '--json'],
+        cwd=REPO, env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
+    report = json.loads(result.stdout)
+
+    assert set(KINEMATICS_KEYS) <= set(report['kinematics'])
+    assert all(_finite(report['kinematics'][key]) for key in KINEMATICS_KEYS), \
+        report['kinematics']
+
+    runs = {(run['node'], run['executor']): run for run in report['nodes']}
+    assert set(runs) == {('baseline', None), ('iscm_node', 'events')}
+    for run in runs.values():
+        assert 'error' not in run, run
+        assert run['rate'] == 200.0
+        assert all(_finite(run[key]) for key in NODE_KEYS), run
+        assert set(run['topic_rates_hz']) == set(bench.STATE_TOPICS)
+        assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
+        assert run['samples'] > 0
+
+    rows = report['rows']
+    node_rows = [row for row in rows if row['subject'] == 'iscm_node (events)']
+    assert {row['key'] for row in node_rows} == {
+        key for key, *_ in bench.NODE_FIGURES + bench.CONTEXT_FIGURES}
+    ratio_keys = {key for key, *_ in bench.NODE_FIGURES}
+    for row in rows:
+        assert _finite(row['value']), row
+        if row in node_rows and row['key'] in ratio_keys:
+            assert _finite(row['ratio']), row
+        assert row['pass'] in (True, False, None)
+    # Kinematics targets are reported; 200 Hz has no node targets.
+    assert [row['pass'] is not None for row in rows if row['section'] == 'kinematics'] \
+        == [True, True, False, True]
+    assert all(row['pass'] is None for row in rows if row['section'] != 'kinematics')
+
+
+def test_bench_table_lists_every_figure():
+    """The text table renders every row of a report, with a ratio and a result column."""
+    report = {
+        'settings': {'duration': 1.0, 'warmup': 0.5},
+        'machine': {'nproc': 2, 'cpu_model': 'test CPU', 'python': '3', 'rmw': 'rmw'},
+        'kinematics': {'scalar_us': 1.0, 'vectorised_states_per_s': 3e7,
+                       'numerical_us': 100.0, 'numerical_over_scalar': 100.0},
+        'nodes': [],
+    }
+    figures = {'achieved_rate_hz': 999.0, 'achieved_rate_fraction': 0.999,
+               'period_dev_p50_ms': 0.01, 'period_dev_p99_ms': 0.1, 'period_dev_max_ms': 1.0,
+               'cpu_cores': 0.3, 'latency_p50_ms': 0.05, 'latency_p99_ms': 0.2,
+               'other_load_cores': 0.1}
+    report['nodes'].append(dict(figures, node='baseline', rate=1000.0, executor=None))
+    report['nodes'].append(dict(figures, node='iscm_node', rate=1000.0, executor='events',
+                                cpu_cores=0.09))
+    report['rows'] = bench.evaluate(report)
+    table = bench.format_table(report)
+    lines = table.splitlines()
+    assert 'test CPU' in lines[0]
+    assert 'result' in lines[1] and '/ baseline' in lines[1]
+    for _, label, _, _ in bench.NODE_FIGURES:
+        assert sum(label in line for line in lines) == 2  # baseline and iscm_node
+    cpu_line = next(line for line in lines if 'iscm_node' in line and 'CPU' in line)
+    assert '0.30x' in cpu_line and 'PASS' in cpu_line
+    rate_line = next(line for line in lines if 'iscm_node' in line and 'achieved' in line)
+    assert 'PASS' in rate_line
+    assert lines[-1] == 'targets: 7/7 PASS'
