@@ -1,0 +1,105 @@
+"""
+iscm_node and a subscriber that find each other only through a Fast DDS discovery server.
+
+The test starts ``fast-discovery-server`` (shipped with the Fast DDS wheel) on loopback and
+gives both sides ``ROS_DISCOVERY_SERVER`` with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT``
+(the middleware's own configuration: a discovery-server client, no multicast discovery).
+Controls show that the node is reachable through the server and through nothing else.
+"""
+
+import os
+import shutil
+import socket
+import subprocess
+import time
+
+import pytest
+from ros_harness import Listener, NodeProcess, random_domain_id
+from sensor_msgs.msg import JointState
+
+pytestmark = pytest.mark.slow
+
+SERVER = 'fast-discovery-server'
+
+
+def _free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        probe.bind(('127.0.0.1', 0))
+        return probe.getsockname()[1]
+
+
+class DiscoveryServer:
+    """``fast-discovery-server -i 0`` listening on 127.0.0.1:``port``; a context manager."""
+
+    def __init__(self, port: int) -> None:
+        executable = shutil.which(SERVER)
+        assert executable, f'{SERVER} is not on PATH (it comes with the Fast DDS wheel)'
+        self.args = [executable, '-i', '0', '-l', '127.0.0.1', '-p', str(port)]
+        self.process = None
+        self.output = ''
+
+    def __enter__(self) -> 'DiscoveryServer':
+        # The test process runs with the ROS wheels' LD_LIBRARY_PATH, which the server needs.
+        self.process = subprocess.Popen(self.args, stdout=subprocess.PIPE,
+                                        stderr=subprocess.STDOUT, text=True)
+        deadline = time.monotonic() + 10.0
+        lines = []
+        while time.monotonic() < deadline:
+            line = self.process.stdout.readline()
+            lines.append(line)
+            if 'Server is running' in line or not line:
+                break
+        self.output = ''.join(lines)
+        assert 'Server is running' in self.output, self.output
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.process.terminate()
+        rest, _ = self.process.communicate(timeout=10.0)
+        self.output += rest
+
+
+def _client_environment(port: int) -> dict[str, str]:
+    return {'ROS_DISCOVERY_SERVER': f'127.0.0.1:{port}',
+            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}
+
+
+def _node(domain: int, port: int, namespace: str) -> NodeProcess:
+    node = NodeProcess(domain, namespace=namespace)
+    node.env.update(_client_environment(port))
+    return node
+
+
+def _received(listener: Listener, topic: str, count: int, timeout: float) -> int:
+    listener.subscribe(topic, JointState)
+    return len(listener.wait_for_messages(topic, count, timeout=timeout))
+
+
+def test_node_and_subscriber_discover_each_other_through_the_server_only():
+    domain, port = random_domain_id(), _free_udp_port()
+    namespace = f'/ds_{os.getpid()}'
+    topic = f'{namespace}/joint_states'
+    with DiscoveryServer(port), _node(domain, port, namespace) as node:
+        # Control first (a process keeps what its participants discovered): a subscriber with
+        # the middleware's multicast discovery and no server, on the same domain, does not
+        # see the node, so what arrives below comes through the server.  (A LOCALHOST-range
+        # subscriber would: its static peer 127.0.0.1 reaches the client's unicast
+        # locators; see the README, "Across machines".)
+        with Listener(domain, 'multicast_only',
+                      discovery={'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}) as listener:
+            via_multicast = _received(listener, topic, 1, timeout=3.0)
+        with Listener(domain, 'via_server', discovery=_client_environment(port)) as listener:
+            via_server = _received(listener, topic, 50, timeout=15.0)
+        assert node.stop()[0] == 0, node.stderr
+    assert via_server >= 50
+    assert via_multicast == 0
+
+
+def test_without_a_running_server_nothing_is_discovered():
+    domain, port = random_domain_id(), _free_udp_port()
+    namespace = f'/ds_off_{os.getpid()}'
+    with _node(domain, port, namespace) as node:
+        with Listener(domain, 'no_server', discovery=_client_environment(port)) as listener:
+            received = _received(listener, f'{namespace}/joint_states', 1, timeout=4.0)
+        assert node.stop()[0] == 0, node.stderr
+    assert received == 0
