@@ -29,9 +29,13 @@
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
-  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-catkin-pkg</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-lxml</test_depend>
+  <test_depend>python3-packaging</test_depend>
+  <test_depend>python3-pytest</test_depend>
   <test_depend>python3-scipy</test_depend>
+  <test_depend>python3-yourdfpy-pip</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
 
   <export>

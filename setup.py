@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Packaging for iscm_ros (ament_python), modelled on ros2/demos demo_nodes_py."""
 
 from glob import glob
@@ -31,10 +45,11 @@ setup(
     packages=find_packages(include=[package_name, package_name + '.*']),
     package_data={package_name: ['py.typed']},
     data_files=data_files,
-    install_requires=['setuptools', 'numpy', 'pyyaml'],
+    # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
+    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml'],
     extras_require={
-        'plot': ['matplotlib', 'pillow'],
-        'test': ['pytest', 'hypothesis', 'scipy', 'yourdfpy'],
+        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'scipy',
+                 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',

@@ -1,10 +1,26 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
-The public ROS contract of iscm_node: its name, topics, joint names and QoS.
+The public ROS contract of iscm_node: its name, topics, joint names, QoS, units, colours.
 
 Plain constants, no rclpy: the node, the tools, the benchmark and the tests take
 their names from here, so none of them imports the node (or rclpy) for a name.
 All topic names are relative, so namespaces and remapping apply to them.
 """
+
+import math
 
 #: Node name (and the key of its section in a parameter file).
 NODE_NAME = 'iscm_node'
@@ -27,6 +43,21 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 #: coupler (L3, prismatic).
 DEFAULT_JOINT_NAMES = ('crank_joint', 'slider_joint', 'coupler_joint')
 
+#: Node name of the MacPherson corner (and the key of its section in a parameter file).
+MACPHERSON_NODE_NAME = 'macpherson_node'
+#: Its std_msgs/Float64 topics, each carrying the corner output of the same name (SI).
+MACPHERSON_FLOAT_TOPICS = (
+    'wheel_travel', 'strut_length', 'strut_velocity', 'motion_ratio', 'camber_angle',
+    'camber_gain', 'half_track', 'roll_center_height', 'kingpin_inclination', 'scrub_radius',
+)
+#: Its default JointState names: lower arm (revolute at lower_arm_inboard), strut top
+#: (revolute at strut_top), strut (prismatic, strut_top -> strut_bottom).
+MACPHERSON_JOINT_NAMES = ('lower_arm_joint', 'strut_top_joint', 'strut_joint')
+
+#: MechanismState fields of JointState position and velocity, in joint order.
+JOINT_POSITION_FIELDS = ('crank_angle', 'slider_angle', 'coupler_length')
+JOINT_VELOCITY_FIELDS = ('crank_velocity', 'slider_angular_velocity', 'coupler_velocity')
+
 #: History depth of the state topics (reliable, volatile, keep last).
 STATE_QOS_DEPTH = 10
 #: History depth of the diagnostics topic.
@@ -36,3 +67,27 @@ DIAGNOSTICS_QOS_DEPTH = 10
 EXECUTORS = ('events', 'single_threaded')
 #: Highest ``publish_rate`` (and ``marker_rate``) the node accepts [Hz].
 MAX_PUBLISH_RATE = 10000.0
+
+#: Unit of each state field: (SI unit, a human unit, the factor from SI to it).
+UNITS = {
+    'crank_angle': ('rad', 'deg', 180.0 / math.pi),
+    'crank_velocity': ('rad/s', 'rpm', 30.0 / math.pi),
+    'crank_acceleration': ('rad/s^2', 'deg/s^2', 180.0 / math.pi),
+    'slider_angle': ('rad', 'deg', 180.0 / math.pi),
+    'slider_angular_velocity': ('rad/s', 'deg/s', 180.0 / math.pi),
+    'slider_angular_acceleration': ('rad/s^2', 'deg/s^2', 180.0 / math.pi),
+    'coupler_length': ('m', 'mm', 1e3),
+    'coupler_velocity': ('m/s', 'mm/s', 1e3),
+    'coupler_acceleration': ('m/s^2', 'mm/s^2', 1e3),
+}
+
+#: RGBA of the parts, the same in the markers and the URDF materials.
+COLOURS = {
+    'ground': (0.55, 0.55, 0.55, 1.0),
+    'pin': (0.15, 0.15, 0.15, 1.0),
+    'crank': (0.20, 0.45, 0.90, 1.0),
+    'slider': (0.20, 0.70, 0.30, 1.0),
+    'coupler': (0.95, 0.55, 0.10, 1.0),
+    'joint': (0.85, 0.10, 0.10, 1.0),
+    'label': (1.0, 1.0, 1.0, 1.0),
+}

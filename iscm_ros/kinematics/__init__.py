@@ -1,4 +1,18 @@
-"""The ISCM maths, pure and ROS-free: geometry, closed form, limits, crank timeline, multibody."""
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The ISCM maths, pure, ROS-free: geometry, closed form, limits, timeline, multibody."""
 
 from iscm_ros.kinematics.closed_form import (crank_motion, loop_closure_residual, MechanismState,
                                              solve_state, solve_states, STATE_FIELDS, TWO_PI,
@@ -13,5 +27,6 @@ __all__ = [
     'ASSEMBLY_BRANCHES', 'check_length', 'CrankTimeline', 'crank_motion', 'Extreme',
     'Geometry', 'GeometryError', 'limit_positions', 'LimitPositions', 'loop_closure_residual',
     'MAX_LENGTH', 'MechanismState', 'MIN_COUPLER_FRACTION', 'MIN_LENGTH', 'solve_state',
-    'solve_states', 'STATE_FIELDS', 'TWO_PI', 'validate_geometry', 'wrap_angle',
+    'solve_states', 'STATE_FIELDS', 'TWO_PI', 'validate_geometry',
+    'wrap_angle',
 ]

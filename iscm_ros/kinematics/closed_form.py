@@ -1,32 +1,30 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Closed-form position, velocity and acceleration of the ISCM.
 
-Derivation (full version in docs/kinematics.md).  Let ``d = A - C`` with
-``A = L2 (cos th2, sin th2)`` and ``C = (L1, 0)``; let ``u = (cos th4, sin th4)``
-be the slider arm direction and ``n = (-sin th4, cos th4)`` its normal.  The
-loop O->A = O->C + C->B + B->A (paper Eq. 1-5) reads
+From the loop d = A - C = L4 u + s L3 n (paper Eq. 1-5; u, n the slider arm's direction
+and normal, s = +1 on the 'positive' branch, -1 on the 'negative'):
+L3 = sqrt(|d|^2 - L4^2), u = (L4 d + s L3 J d) / |d|^2, then omega4, dL3/dt (Eq. 15-17),
+alpha4 (Eq. 21) and d^2L3/dt^2.  The only divisors are L3 and |d|^2, both > 0 for every
+accepted geometry: none of the paper's removable singularities (Eq. 6, 12, 20) survive.
+Derivation and errata: docs/kinematics.md, sections "Position" to "Acceleration".
 
-    d = L4 u + s L3 n,        s = +1 ('positive' branch), -1 ('negative')
-
-so ``d . u = L4`` (paper Eq. 8) and ``d . n = s L3``.  With R = |d|:
-
-* position:     L3 = sqrt(R^2 - L4^2)                          (replaces Eq. 6)
-                u  = (L4 d + s L3 J d) / R^2, J d = (dy, -dx)  (replaces Eq. 12)
-* velocity:     w4 = L2 w2 sin(th2 - th4) / (s L3)              (Eq. 16)
-                L3' = s L2 w2 cos(th2 - th4) - s L4 w4           (Eq. 15, 17)
-* acceleration: a4 = [L2 a2 sin(th2 - th4) + L2 w2^2 cos(th2 - th4)
-                      - L4 w4^2 - 2 (s L3') w4] / (s L3)         (Eq. 21)
-                L3'' = s [L2 a2 cos(th2 - th4) - L2 w2^2 sin(th2 - th4)
-                          - L4 a4] + L3 w4^2                     (replaces Eq. 20)
-
-The only divisor is L3 or R^2, both > 0 for every geometry that
-:func:`iscm_ros.kinematics.geometry.validate_geometry` accepts: none of the paper's
-removable singularities (cos th4 = 0 in Eq. 6, A = 0 in Eq. 12,
-sin th4 = 0 in Eq. 20) survive.
-
-Two paths compute the same formulas: :func:`solve_state` for one state with
-plain :mod:`math` (the node calls it every tick) and :func:`solve_states`
-for NumPy arrays (sweeps, analysis).  ROS-free.
+Two paths compute the same formulas: :func:`solve_state` for one state with plain
+:mod:`math` (the node calls it every tick) and :func:`solve_states` for NumPy arrays
+(sweeps, analysis).  ROS-free.
 """
 
 from __future__ import annotations

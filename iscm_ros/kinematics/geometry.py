@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Geometry of the inverted slider-crank mechanism and its validation.
 
@@ -24,6 +38,10 @@ ASSEMBLY_BRANCHES = ('positive', 'negative')
 #: squared lengths of the closed form underflow to 0 or overflow to inf.
 MIN_LENGTH = 1.0e-9
 MAX_LENGTH = 1.0e6
+#: slider_offset (L4) may be 0: the coupler line then passes through C (a MacPherson
+#: strut whose ball joint lies on the strut axis).  L4 is never a divisor, so no
+#: floor above 0 is needed; it stays <= MAX_LENGTH.
+MIN_SLIDER_OFFSET = 0.0
 #: The shortest coupler must be at least this fraction of L1 + L2: closer to the
 #: assembly limit, R^2 - L4^2 is lost to rounding and the rates blow up as 1 / L3.
 MIN_COUPLER_FRACTION = 1.0e-6
@@ -46,7 +64,7 @@ class Geometry:
         L2, crank O->A [m].
     slider_offset:
         L4, slider arm C->B, the perpendicular offset of the coupler line
-        from C [m].
+        from C [m]; 0 allowed (then B = C).
     assembly_branch:
         ``'positive'`` (the paper's) or ``'negative'``; see
         :data:`ASSEMBLY_BRANCHES`.
@@ -91,6 +109,16 @@ def check_length(name: str, value: float) -> None:
             f'{name} = {value!r} m: must be within [{MIN_LENGTH!r}, {MAX_LENGTH!r}] m')
 
 
+def check_slider_offset(value: float, name: str = 'slider_offset') -> None:
+    """Raise :class:`GeometryError` unless ``value`` is a usable L4 [m], 0 included."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise GeometryError(f'{name} = {value!r}: must be a number of metres')
+    if not math.isfinite(value) or value < MIN_SLIDER_OFFSET:
+        raise GeometryError(f'{name} = {value!r} m: must be finite and >= {MIN_SLIDER_OFFSET!r}')
+    if value > MAX_LENGTH:
+        raise GeometryError(f'{name} = {value!r} m: must be <= {MAX_LENGTH!r} m')
+
+
 def validate_geometry(ground_length: float, crank_length: float,
                       slider_offset: float,
                       assembly_branch: str = 'positive') -> None:
@@ -101,13 +129,14 @@ def validate_geometry(ground_length: float, crank_length: float,
     so it exists iff |AC| >= L4, and its length is
     L3 = sqrt(|AC|^2 - L4^2).  Over a revolution |AC| is smallest at
     theta2 = 0, where |AC| = |L1 - L2|.  The crank therefore turns fully with
-    L3 > 0 everywhere iff ``slider_offset < |ground_length - crank_length|``.
+    L3 > 0 everywhere iff ``slider_offset < |ground_length - crank_length|``;
+    ``slider_offset = 0`` is allowed (see :func:`check_slider_offset`).
     That shortest coupler must also be at least :data:`MIN_COUPLER_FRACTION`
     of L1 + L2, so that it is not lost to rounding.
     """
-    for name, value in (('ground_length', ground_length), ('crank_length', crank_length),
-                        ('slider_offset', slider_offset)):
+    for name, value in (('ground_length', ground_length), ('crank_length', crank_length)):
         check_length(name, value)
+    check_slider_offset(slider_offset)
     if assembly_branch not in ASSEMBLY_BRANCHES:
         raise GeometryError(
             f'assembly_branch = {assembly_branch!r}: must be one of '

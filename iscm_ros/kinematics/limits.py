@@ -1,23 +1,25 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Limit positions of the ISCM: true extremes and the paper's definition.
 
-True extremes (derived in docs/kinematics.md):
-
-* Coupler: L3^2 = R^2 - L4^2 with R^2 = L1^2 + L2^2 - 2 L1 L2 cos th2, so
-  L3 is smallest at th2 = 0 (sqrt((L1 - L2)^2 - L4^2)) and largest at
-  th2 = pi (sqrt((L1 + L2)^2 - L4^2)), on both branches.
-* Slider: w4 = 0 iff sin(th2 - th4) = 0 (paper Eq. 16), i.e. the crank is
-  parallel to the slider arm.  Substituting th4 = th2 or th2 + pi into
-  Eq. 8 gives cos th2 = (L2 - L4) / L1 or (L2 + L4) / L1.  Which candidates
-  belong to the chosen branch is checked by solving it there; the sign of
-  alpha4 (at w2 = 1) tells a maximum from a minimum.  When L2 > L1 the
-  slider turns fully and has no extremes.
-
-The paper's "limit positions" (Eq. 22-26) put the crank collinear with the
-coupler (Fig. 5): alpha = asin(L4 / L1), phi = alpha + 180 deg and
-L3 = sqrt(L1^2 - L4^2) -/+ L2 (crank angles mirrored, -alpha and
--phi, on the 'negative' branch).  Those are real configurations, but not the
-extremes of anything: see the errata in docs/kinematics.md.
+True extremes: L3 is smallest at theta2 = 0 and largest at theta2 = pi (both branches);
+theta4 is extreme where omega4 = 0 (paper Eq. 16), the crank parallel to the slider arm,
+and has no extremes when L2 > L1 (the slider turns fully).  The paper's "limit positions"
+(Eq. 22-26, crank collinear with the coupler) are computed too: real configurations, but
+not extremes.  Derivation, numbers and errata: docs/kinematics.md, "Limit positions".
 """
 
 from __future__ import annotations

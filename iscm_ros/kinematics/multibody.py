@@ -1,77 +1,32 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Numerical multibody model of the ISCM, the package's stand-in for ADAMS.
 
-This solver is deliberately independent of the closed-form kinematics: it
-assembles the mechanism from bodies and joints in absolute (Cartesian)
-coordinates and solves the constraint equations numerically (Haug 1989,
-Nikravesh 1988), sharing no formula with :mod:`iscm_ros.kinematics.closed_form`.
-
-Bodies
-------
-Ground (body 1) carries O = (0, 0) and C = (L1, 0).  Each moving body i has
-coordinates ``(x_i, y_i, phi_i)``; a body-fixed point with local position
-``s'`` is at ``r_i + A(phi_i) s'`` with ``A`` the planar rotation matrix.
-
-* crank (2): reference at its midpoint, local x-axis O->A, so
-  ``s'_O = (-L2/2, 0)``, ``s'_A = (L2/2, 0)`` and ``phi2 = theta2``;
-* coupler (3): reference at A, local x-axis along B->A, so ``phi3 = theta3``;
-  its axis line is ``{r_3 + lambda A3 (1, 0)}`` with normal
-  ``n3 = A3 (0, 1)``;
-* slider arm (4): reference at its midpoint, local x-axis C->B, so
-  ``s'_C = (-L4/2, 0)``, ``s'_B = (L4/2, 0)`` and ``phi4 = theta4``.
-
-q = (x2, y2, phi2, x3, y3, phi3, x4, y4, phi4): nine coordinates.
-
-Joints and constraint equations Phi(q, t) = 0
----------------------------------------------
-1. revolute crank-ground at O (2): ``r2 + A2 s'_O = 0``;
-2. revolute slider-ground at C (2): ``r4 + A4 s'_C - (L1, 0) = 0``;
-3. revolute crank-coupler at A (2): ``r2 + A2 s'_A - r3 = 0``;
-4. translational coupler-slider at B (2):
-   ``phi3 - phi4 - c = 0`` with ``c = branch_sign * pi/2``, and
-   ``n3 . d = 0`` with ``d = r4 + A4 s'_B - r3`` (B of body 4 lies on the
-   coupler's axis line);
-5. driver (1): ``phi2 - theta2(t) = 0``.
-
-Jacobian, velocity and acceleration equations
----------------------------------------------
-With ``R`` the +90 deg rotation, ``s = A s'`` and ``d/dphi (A s') = R s``.
-Phi_q is assembled analytically; for the translational normal equation its
-non-zero entries are ``-n3`` (r3), ``(R n3).d`` (phi3; the coupler point is
-its reference, so no ``R s3`` term), ``n3`` (r4) and ``n3 . R s_B`` (phi4).
-Velocities solve ``Phi_q qdot = -Phi_t = (0, ..., 0, omega2)``;
-accelerations solve ``Phi_q qddot = gamma`` with
-``gamma = -(Phi_q qdot)_q qdot - 2 Phi_qt qdot - Phi_tt``:
-
-* point-on-ground revolute:  ``gamma = s_i phi_i'^2``;
-* body-body revolute:        ``gamma = s_i phi_i'^2 - s_j phi_j'^2``;
-* relative angle:            ``gamma = 0``;
-* axis-line (n3 . d):        ``gamma = phi3'^2 n3.d - 2 phi3' (R n3).d'
-  + n3.(phi4'^2 s_B)`` with ``d' = r4' + phi4' R s_B - r3'``;
-* driver:                    ``gamma = alpha2``.
-
-Read-out
---------
-``theta4 = phi4`` (wrapped to (-pi, pi]) with its derivatives, and the
-coupler length ``L3 = -u3 . d`` (``u3 = A3 (1, 0)``: distance B->A along the
-coupler axis), ``L3' = -phi3' (R u3).d - u3.d'`` and
-``L3'' = -(phi3'' (R u3).d - phi3'^2 u3.d + 2 phi3' (R u3).d' + u3.d'')``.
-
-Assembly
---------
-Positions are found by Newton-Raphson.  A cold start uses a homotopy in the
-slider offset: at L4 = 0, B = C and the coupler lies along C->A, an exact
-configuration with L3 = |AC| > 0; L4 is then raised to its target in steps,
-Newton at each.  L4 < |L1 - L2| <= |AC| keeps L3 > 0 along the path, so the
-path stays on the requested branch.  Warm starts use the previous solution
-and are accepted only if they converge with L3 > 0.
-
-Pure numpy; nothing here imports rclpy.
+Deliberately independent of :mod:`iscm_ros.kinematics.closed_form`: three bodies in
+absolute coordinates q = (x2, y2, phi2, x3, y3, phi3, x4, y4, phi4), revolute joints at
+O, C and A, a translational joint at B and a driver phi2 = theta2(t); positions by
+Newton-Raphson on Phi(q, t) = 0 (cold start by a homotopy in L4 from 0), velocities from
+Phi_q q' = -Phi_t, accelerations from Phi_q q'' = gamma (Haug 1989, Nikravesh 1988).
+The bodies, constraint equations, gamma terms and read-out are derived in
+docs/kinematics.md, section "Multibody model".  Pure NumPy, ROS-free.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -85,13 +40,6 @@ __all__ = [
     'solve_numerical_array',
     'STATE_FIELDS',
 ]
-
-#: Names of the nine kinematic state fields of :class:`MultibodySolution`.
-STATE_FIELDS = (
-    'crank_angle', 'crank_velocity', 'crank_acceleration',
-    'slider_angle', 'slider_angular_velocity', 'slider_angular_acceleration',
-    'coupler_length', 'coupler_velocity', 'coupler_acceleration',
-)
 
 _N_COORDS = 9
 _TWO_PI = 2.0 * math.pi
@@ -141,6 +89,11 @@ class MultibodySolution:
     residual: float
     iterations: int
     coordinates: Tuple[float, ...]
+
+
+#: Names of the nine kinematic state fields of :class:`MultibodySolution` (its leading
+#: fields; the solver's own names, which a test checks against the closed form's).
+STATE_FIELDS = tuple(field.name for field in fields(MultibodySolution))[:9]
 
 
 def _wrap(angle: float) -> float:

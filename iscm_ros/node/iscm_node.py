@@ -1,8 +1,22 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 iscm_node: publishes the ISCM state on a timer.
 
 The thin ROS shell around the kinematics core: it declares the parameters of
-:mod:`iscm_ros.parameters.iscm_parameters`, turns the node clock into a crank angle with
+:mod:`iscm_ros.parameters.iscm_node`, turns the node clock into a crank angle with
 :class:`~iscm_ros.kinematics.crank_timeline.CrankTimeline`, solves the mechanism with
 :func:`iscm_ros.kinematics.solve_state` and publishes the result.  All the
 maths lives in the ROS-free modules.
@@ -11,40 +25,30 @@ maths lives in the ROS-free modules.
 from __future__ import annotations
 
 import math
-import signal
 import sys
 from typing import Any, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
-from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, EXECUTORS, FLOAT_TOPICS,
-                                JOINT_STATES_TOPIC, MARKERS_TOPIC, NODE_NAME, STATE_QOS_DEPTH)
+from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, FLOAT_TOPICS,
+                                JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, MARKERS_TOPIC,
+                                NODE_NAME)
 from iscm_ros.kinematics import CrankTimeline, loop_closure_residual, MechanismState, solve_state
-from iscm_ros.node.cdr import joint_state_packer, pack_float64, packers_agree
 from iscm_ros.node.diagnostics import build_diagnostic_array, build_status, RateMonitor
 from iscm_ros.node.markers import MechanismMarkers
-from iscm_ros.parameters import (build_config, check_value, ConfigError, load_parameter_file,
-                                 NodeConfig, PARAMETERS, parse_yaml, SPECS,
+from iscm_ros.node.runtime import run
+from iscm_ros.node.state_publisher import StatePublisher
+from iscm_ros.parameters import (build_config, ConfigError, NodeConfig, PARAMETERS, SPECS,
                                  unknown_parameter_warnings)
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
-import yaml
 
 #: A state whose loop does not close to this fraction of L1 is never published.
 LOOP_CLOSURE_TOLERANCE = 1e-9
 RUNTIME_CRANK_PARAMETERS = ('crank_velocity', 'crank_acceleration')
 DIAGNOSTICS_PERIOD = 1.0
-RCLError = _rclpy.RCLError
 
 
 def _descriptor(name: str) -> ParameterDescriptor:
@@ -75,7 +79,8 @@ class IscmNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         for warning in unknown_parameter_warnings(self._parameter_overrides):
             self.get_logger().warning(warning)
-        # Validate the overrides ourselves first, for messages that name the rule.
+        # The one validation of the start-up values: those rcl resolved (file-key matching,
+        # precedence), checked before declaring so a refusal names the rule, not a type.
         self._config = build_config(
             {name: parameter.value for name, parameter in self._parameter_overrides.items()})
         self.declare_parameters('', [(spec.name, spec.default, _descriptor(spec.name))
@@ -91,25 +96,12 @@ class IscmNode(Node):
         self._ticks_to_markers = 1
         self._marker_divider = self._config.marker_divider
 
-        qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
-        self._joint_state = JointState()
-        self._joint_state.name = list(self._config.joint_names)
-        self._joint_state.position = [0.0, 0.0, 0.0]
-        self._joint_state.velocity = [0.0, 0.0, 0.0]
-        self._joint_state_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
-        self._float_messages = [Float64() for _ in FLOAT_TOPICS]
-        self._float_publishers = [self.create_publisher(Float64, topic, qos)
-                                  for topic in FLOAT_TOPICS]
-        self._float_fields = [MechanismState._fields.index(topic) for topic in FLOAT_TOPICS]
-        # Pre-serialised publishing (iscm_ros.node.cdr), unless the middleware encodes otherwise.
-        self._pack_joint_state = joint_state_packer('', self._config.joint_names)
-        if not packers_agree(self._pack_joint_state, self._config.joint_names):
-            self._pack_joint_state = None
+        self._state_publisher = StatePublisher(
+            self, MechanismState._fields, self._config.joint_names, JOINT_POSITION_FIELDS,
+            JOINT_VELOCITY_FIELDS, FLOAT_TOPICS)
+        if not self._state_publisher.serialised:
             self.get_logger().info('middleware encoding differs from CDR little endian: '
                                    'publishing typed messages')
-        self._publish_joint_state_raw = self._joint_state_publisher.handle.publish_raw
-        self._publish_floats_raw = [publisher.handle.publish_raw
-                                    for publisher in self._float_publishers]
         # One latched topic holds the whole picture (static parts + the latest moving
         # parts), so RViz or Foxglove joining late draws the complete mechanism.
         self._markers = MechanismMarkers(self._config.geometry, self._config.frame_id)
@@ -217,29 +209,7 @@ class IscmNode(Node):
         self._rate_monitor.tick(now_ns)
 
     def _publish(self, now_ns: int, state: MechanismState) -> None:
-        sec, nanosec = divmod(now_ns, 1_000_000_000)
-        if self._pack_joint_state is not None:
-            self._publish_joint_state_raw(self._pack_joint_state(
-                sec, nanosec, state.crank_angle, state.slider_angle, state.coupler_length,
-                state.crank_velocity, state.slider_angular_velocity, state.coupler_velocity))
-            for publish, field in zip(self._publish_floats_raw, self._float_fields):
-                publish(pack_float64(state[field]))
-        else:
-            joint_state = self._joint_state
-            joint_state.header.stamp.sec, joint_state.header.stamp.nanosec = sec, nanosec
-            joint_state.position[0] = state.crank_angle
-            joint_state.position[1] = state.slider_angle
-            joint_state.position[2] = state.coupler_length
-            joint_state.velocity[0] = state.crank_velocity
-            joint_state.velocity[1] = state.slider_angular_velocity
-            joint_state.velocity[2] = state.coupler_velocity
-            # publisher.handle.publish: Publisher.publish minus its context manager and
-            # type check (the messages are ours, of the publishers' types).
-            self._joint_state_publisher.handle.publish(joint_state)
-            for message, publisher, field in zip(self._float_messages, self._float_publishers,
-                                                 self._float_fields):
-                message.data = state[field]
-                publisher.handle.publish(message)
+        self._state_publisher.publish(now_ns, state)
         if self._marker_divider:
             self._ticks_to_markers -= 1
             if self._ticks_to_markers <= 0:
@@ -256,134 +226,9 @@ class IscmNode(Node):
         self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
 
 
-#: Longest wait [s] before a signal is noticed while no callback runs (e.g. no /clock yet).
-SPIN_SLICE = 0.2
-
-
-class ShutdownRequest:
-    """
-    SIGINT/SIGTERM handler that ends the spin loop between two callbacks.
-
-    rclpy's own handlers shut the context down at once, so a callback in flight fails
-    ("publisher's context is invalid"); this one only completes :attr:`future`, and the
-    node is torn down after the executor has returned.
-    """
-
-    def __init__(self) -> None:
-        self.future = Future()
-
-    def __call__(self, signum: int, frame: Any) -> None:
-        if not self.future.done():
-            self.future.set_result(signum)
-
-    def install(self) -> None:
-        """Handle SIGINT and SIGTERM from now on."""
-        signal.signal(signal.SIGINT, self)
-        signal.signal(signal.SIGTERM, self)
-
-
-def make_executor(name: str) -> Executor:
-    """Return the executor named by the ``executor`` parameter."""
-    if name == EXECUTORS[0]:  # 'events'
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
-    return SingleThreadedExecutor()
-
-
-def spin_until_shutdown(executor: Executor, stop: Future) -> None:
-    """
-    Spin until ``stop`` completes or the context shuts down.
-
-    rclpy 7.1's EventsExecutor.spin() and its unbounded spin_until_future_complete() run
-    no timer and busy-spin; bounded slices work, keep the tick loop in C++ and let a
-    signal end the loop within :data:`SPIN_SLICE`.
-    """
-    while not stop.done() and rclpy.ok():
-        executor.spin_until_future_complete(stop, timeout_sec=SPIN_SLICE)
-
-
-def _ros_arguments(args: list[str]) -> list[tuple[str, str]]:
-    """Return the (flag, value) pairs of the ``--ros-args`` sections of ``args``."""
-    pairs = []
-    in_ros_args = False
-    for index, token in enumerate(args):
-        if token == '--ros-args':
-            in_ros_args = True
-        elif token == '--':
-            in_ros_args = False
-        elif in_ros_args and token.startswith('-') and index + 1 < len(args):
-            pairs.append((token, args[index + 1]))
-    return pairs
-
-
-def check_command_line(args: list[str]) -> None:
-    """
-    Validate ``--params-file`` and ``-p`` arguments before rcl parses them.
-
-    rcl reports an unreadable file with its own error line and a traceback, and keeps a
-    file's value over a ``-p`` of another type; checking first gives one clear line.
-    """
-    namespace, node_name = '/', NODE_NAME
-    files, values = [], {}
-    for flag, value in _ros_arguments(args):
-        if flag in ('-r', '--remap') and ':=' in value:
-            target, replacement = value.split(':=', 1)
-            if target.endswith('__ns'):
-                namespace = replacement
-            elif target.endswith('__node'):
-                node_name = replacement
-        elif flag == '--params-file':
-            files.append(value)
-        elif flag in ('-p', '--param') and ':=' in value:
-            name, text = value.split(':=', 1)
-            try:
-                values[name] = parse_yaml(text)
-            except yaml.YAMLError:
-                raise ConfigError(f'-p {value}: the value is not valid YAML') from None
-    file_values = {}
-    for path in files:
-        file_values.update(load_parameter_file(path, node_name, namespace))
-    file_values.update(values)
-    for name, value in file_values.items():
-        if name in SPECS:
-            check_value(name, value)
-        elif name == 'use_sim_time' and not isinstance(value, bool):
-            raise ConfigError(f'use_sim_time = {value!r}: must be true or false')
-
-
 def main(args: Optional[list[str]] = None) -> int:
     """Entry point of ``ros2 run iscm_ros iscm_node``; 0 on a clean shutdown, 1 on bad input."""
-    logger = rclpy.logging.get_logger(NODE_NAME)
-    shutdown = ShutdownRequest()
-    shutdown.install()
-    try:
-        check_command_line(sys.argv if args is None else args)
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except (ConfigError, RCLError) as error:
-        logger.fatal(f'cannot start: {" ".join(str(error).split())}')
-        return 1
-    node = executor = None
-    try:
-        node = IscmNode()
-        executor = make_executor(node.config.executor)
-        executor.add_node(node)
-        spin_until_shutdown(executor, shutdown.future)
-    except (ConfigError, ParameterException) as error:
-        logger.fatal(f'invalid parameters: {" ".join(str(error).split())}')
-        return 1
-    except ExternalShutdownException:
-        pass
-    finally:
-        # Ctrl-C reaches the node twice under ros2 launch (the terminal's process group, then
-        # launch itself): ignore further signals so teardown cannot be interrupted.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run(IscmNode, SPECS, NODE_NAME, args)
 
 
 if __name__ == '__main__':

@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 RViz / Foxglove markers of the ISCM, drawn from the state alone (no URDF, no TF).
 
@@ -28,12 +42,13 @@ but the label string.  Sizes scale with max(L1, L2).  Pure: no node here.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple, Sequence, Union
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
+from iscm_ros.interface import COLOURS
 from iscm_ros.kinematics import Geometry, MechanismState
+from iscm_ros.kinematics.points import mechanism_points
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -50,40 +65,7 @@ LABEL_ID = 15
 STATIC_IDS = (GROUND_ID, PIVOT_O_ID, PIVOT_C_ID)
 DYNAMIC_IDS = (CRANK_ID, SLIDER_ARM_ID, COUPLER_ID, JOINT_A_ID, JOINT_B_ID, LABEL_ID)
 
-_GROUND = (0.55, 0.55, 0.55, 1.0)
-_PIN = (0.15, 0.15, 0.15, 1.0)
-_CRANK = (0.20, 0.45, 0.90, 1.0)
-_SLIDER = (0.20, 0.70, 0.30, 1.0)
-_COUPLER = (0.95, 0.55, 0.10, 1.0)
-_JOINT = (0.85, 0.10, 0.10, 1.0)
-_LABEL = (1.0, 1.0, 1.0, 1.0)
-
 Stamp = Union[Time, int]
-
-
-class MechanismPoints(NamedTuple):
-    """The four points of the mechanism in the x-y plane [m]."""
-
-    o: tuple[float, float]
-    """Crank pivot O, the origin."""
-    a: tuple[float, float]
-    """Crank tip A = L2 (cos theta2, sin theta2)."""
-    b: tuple[float, float]
-    """Slider arm tip B = C + L4 (cos theta4, sin theta4)."""
-    c: tuple[float, float]
-    """Slider pivot C = (L1, 0)."""
-
-
-def mechanism_points(geometry: Geometry, state: MechanismState) -> MechanismPoints:
-    """Compute O, A, B and C of ``state`` (A from the crank, B from the slider arm)."""
-    ground = geometry.ground_length
-    crank = geometry.crank_length
-    offset = geometry.slider_offset
-    return MechanismPoints(
-        (0.0, 0.0),
-        (crank * math.cos(state.crank_angle), crank * math.sin(state.crank_angle)),
-        (ground + offset * math.cos(state.slider_angle), offset * math.sin(state.slider_angle)),
-        (ground, 0.0))
 
 
 class _Sizes(NamedTuple):
@@ -137,13 +119,13 @@ def build_static_markers(geometry: Geometry, frame_id: str = 'base_link') -> Mar
     sizes = _sizes(geometry)
     origin = (0.0, 0.0)
     pivot_c = (geometry.ground_length, 0.0)
-    ground = _marker(GROUND_ID, Marker.LINE_LIST, frame_id, _GROUND, points=2)
+    ground = _marker(GROUND_ID, Marker.LINE_LIST, frame_id, COLOURS['ground'], points=2)
     ground.scale.x = sizes.line
     _set_point(ground.points[0], origin)
     _set_point(ground.points[1], pivot_c)
     pivots = []
     for marker_id, centre in ((PIVOT_O_ID, origin), (PIVOT_C_ID, pivot_c)):
-        pivot = _marker(marker_id, Marker.CYLINDER, frame_id, _PIN)
+        pivot = _marker(marker_id, Marker.CYLINDER, frame_id, COLOURS['pin'])
         pivot.pose.position.x, pivot.pose.position.y = centre
         pivot.scale.x = pivot.scale.y = sizes.pin
         pivot.scale.z = sizes.pin_height
@@ -158,20 +140,20 @@ def build_dynamic_markers(geometry: Geometry, frame_id: str = 'base_link') -> Ma
     Their points are zero until :func:`update_dynamic_markers` fills them.
     """
     sizes = _sizes(geometry)
-    crank = _marker(CRANK_ID, Marker.LINE_LIST, frame_id, _CRANK, points=2)
+    crank = _marker(CRANK_ID, Marker.LINE_LIST, frame_id, COLOURS['crank'], points=2)
     crank.scale.x = sizes.line
-    slider = _marker(SLIDER_ARM_ID, Marker.LINE_LIST, frame_id, _SLIDER, points=2)
+    slider = _marker(SLIDER_ARM_ID, Marker.LINE_LIST, frame_id, COLOURS['slider'], points=2)
     slider.scale.x = sizes.line
-    coupler = _marker(COUPLER_ID, Marker.ARROW, frame_id, _COUPLER, points=2)
+    coupler = _marker(COUPLER_ID, Marker.ARROW, frame_id, COLOURS['coupler'], points=2)
     coupler.scale.x = 0.75 * sizes.line           # shaft diameter
     coupler.scale.y = 2.0 * sizes.line            # head diameter
     coupler.scale.z = 3.0 * sizes.line            # head length
     joints = []
     for marker_id in (JOINT_A_ID, JOINT_B_ID):
-        joint = _marker(marker_id, Marker.SPHERE, frame_id, _JOINT)
+        joint = _marker(marker_id, Marker.SPHERE, frame_id, COLOURS['joint'])
         joint.scale.x = joint.scale.y = joint.scale.z = sizes.sphere
         joints.append(joint)
-    label = _marker(LABEL_ID, Marker.TEXT_VIEW_FACING, frame_id, _LABEL)
+    label = _marker(LABEL_ID, Marker.TEXT_VIEW_FACING, frame_id, COLOURS['label'])
     label.scale.z = sizes.text  # text height; x and y are unused but kept > 0
     label.scale.x = label.scale.y = sizes.text
     label.text = 'L3 = ? mm'

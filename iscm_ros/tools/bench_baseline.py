@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 The straightforward ISCM publisher that ``iscm-bench`` measures iscm_node against.
 
@@ -17,8 +31,9 @@ from __future__ import annotations
 import sys
 from typing import Optional
 
-from iscm_ros.interface import DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC, NODE_NAME
+from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, NODE_NAME, STATE_QOS_DEPTH
 from iscm_ros.kinematics import crank_motion, Geometry, solve_state
+from iscm_ros.parameters import SPECS
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -34,23 +49,22 @@ class BaselineNode(Node):
     def __init__(self) -> None:
         super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=True)
 
-        def value(name: str, default):
+        def value(name: str):
+            default = SPECS[name].default
             return self.get_parameter_or(name, Parameter(name, value=default)).value
 
-        self.geometry = Geometry(value('ground_length', 0.030), value('crank_length', 0.010),
-                                 value('slider_offset', 0.005),
-                                 value('assembly_branch', 'positive'))
-        self.initial_angle = value('initial_crank_angle', 0.0)
-        self.velocity = value('crank_velocity', 15.0)
-        self.acceleration = value('crank_acceleration', 0.0)
-        self.joint_names = list(value('joint_names',
-                                      list(DEFAULT_JOINT_NAMES)))
-        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.geometry = Geometry(value('ground_length'), value('crank_length'),
+                                 value('slider_offset'), value('assembly_branch'))
+        self.initial_angle = value('initial_crank_angle')
+        self.velocity = value('crank_velocity')
+        self.acceleration = value('crank_acceleration')
+        self.joint_names = list(value('joint_names'))
+        qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         self.joint_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
         self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
                                  for topic in FLOAT_TOPICS}
         self.start_ns: Optional[int] = None
-        self.create_timer(1.0 / value('publish_rate', 100.0), self.tick)
+        self.create_timer(1.0 / value('publish_rate'), self.tick)
 
     def tick(self) -> None:
         """Solve the mechanism at the clock time and publish every topic."""

@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Figures of the ISCM: mechanism drawing, sweep plots, revolution animation.
 
@@ -8,7 +22,7 @@ module neither selects nor changes a global backend and never opens a
 window.  Everything is computed in SI units; drawings are in millimetres
 and plots show degrees and millimetres where the axis label says so.
 
-Positions follow :mod:`iscm_ros.kinematics.geometry`: O = (0, 0), C = (L1, 0),
+Positions follow :mod:`iscm_ros.kinematics.points`: O = (0, 0), C = (L1, 0),
 A = L2 (cos th2, sin th2), B = C + L4 (cos th4, sin th4), and the coupler
 direction B -> A is th3 = th4 + s 90 deg with s the branch sign.
 """
@@ -16,9 +30,10 @@ direction B -> A is th3 = th4 + s 90 deg with s the branch sign.
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, NamedTuple, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence
 
-from iscm_ros.kinematics import Geometry, solve_state, solve_states
+from iscm_ros.kinematics import Geometry, MechanismState, solve_state, solve_states
+from iscm_ros.kinematics.points import mechanism_points, MechanismPoints
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -38,59 +53,10 @@ Array = NDArray[np.float64]
 _MIN_ARC = math.radians(6.0)
 
 
-class MechanismPoints(NamedTuple):
-    """Points of one assembled configuration, in metres."""
-
-    o: Array
-    """Crank pivot O."""
-    a: Array
-    """Crank pin A (crank-coupler joint)."""
-    b: Array
-    """Slider block B (on the coupler line)."""
-    c: Array
-    """Slider pivot C."""
-    coupler_direction: Array
-    """Unit vector B -> A (angle theta3)."""
-    slider_direction: Array
-    """Unit vector C -> B (angle theta4)."""
-    slider_angle: float
-    """theta4 [rad]."""
-    coupler_length: float
-    """L3 = |BA| [m]."""
-
-
-def mechanism_points(geometry: Geometry, crank_angle: float) -> MechanismPoints:
-    """
-    Assemble the mechanism at ``crank_angle`` with the closed form.
-
-    Parameters
-    ----------
-    geometry:
-        A validated geometry.
-    crank_angle:
-        theta2 [rad].
-
-    Returns
-    -------
-    MechanismPoints
-        O, A, B, C and the link directions, in metres.
-
-    """
-    state = solve_state(geometry, crank_angle)
-    theta4 = state.slider_angle
-    theta3 = theta4 + geometry.branch_sign * 0.5 * math.pi
-    slider_direction = np.array([math.cos(theta4), math.sin(theta4)])
-    c = np.array([geometry.ground_length, 0.0])
-    return MechanismPoints(
-        o=np.zeros(2),
-        a=geometry.crank_length * np.array([math.cos(crank_angle), math.sin(crank_angle)]),
-        b=c + geometry.slider_offset * slider_direction,
-        c=c,
-        coupler_direction=np.array([math.cos(theta3), math.sin(theta3)]),
-        slider_direction=slider_direction,
-        slider_angle=theta4,
-        coupler_length=state.coupler_length,
-    )
+def _in_millimetres(points: MechanismPoints) -> tuple[Array, ...]:
+    """O, A, B, C [mm] and the unit vectors B->A (e) and C->B (u), as arrays."""
+    return (*(MM * np.array(p) for p in (points.o, points.a, points.b, points.c)),
+            np.array(points.coupler_direction), np.array(points.slider_direction))
 
 
 def _sizes(geometry: Geometry) -> dict[str, float]:
@@ -220,7 +186,7 @@ def _point_label(ax: Axes, point: Array, text: str, away: Array,
 
 
 def draw_mechanism(ax: Axes, geometry: Geometry, crank_angle: float,
-                   labels: bool = True) -> MechanismPoints:
+                   labels: bool = True) -> MechanismState:
     """
     Draw the ISCM at one crank angle on ``ax`` (axes in millimetres).
 
@@ -244,15 +210,14 @@ def draw_mechanism(ax: Axes, geometry: Geometry, crank_angle: float,
 
     Returns
     -------
-    MechanismPoints
-        The configuration drawn, in metres.
+    MechanismState
+        The state drawn (closed form).
 
     """
-    points = mechanism_points(geometry, crank_angle)
+    state = solve_state(geometry, crank_angle)
+    points = mechanism_points(geometry, state)
     sizes = {name: MM * value for name, value in _sizes(geometry).items()}
-    o, a, b, c = (MM * p for p in (points.o, points.a, points.b, points.c))
-    e = points.coupler_direction
-    u = points.slider_direction
+    o, a, b, c, e, u = _in_millimetres(points)
     crank = MM * geometry.crank_length
 
     ax.add_patch(Circle((0.0, 0.0), crank, fill=False, ls=':', lw=0.8, color='0.6',
@@ -284,7 +249,7 @@ def draw_mechanism(ax: Axes, geometry: Geometry, crank_angle: float,
     ax.plot([b[0]], [b[1]], marker='o', ms=3, color='black', zorder=5)
 
     if labels:
-        _annotate(ax, geometry, points, sizes)
+        _annotate(ax, geometry, state, points, sizes)
 
     xmin, xmax, ymin, ymax = mechanism_extent(geometry)
     ax.set_xlim(MM * xmin, MM * xmax)
@@ -293,15 +258,13 @@ def draw_mechanism(ax: Axes, geometry: Geometry, crank_angle: float,
     ax.set_xlabel('x [mm]')
     ax.set_ylabel('y [mm]')
     ax.grid(True, lw=0.3, alpha=0.5)
-    return points
+    return state
 
 
-def _annotate(ax: Axes, geometry: Geometry, points: MechanismPoints,
+def _annotate(ax: Axes, geometry: Geometry, state: MechanismState, points: MechanismPoints,
               sizes: Mapping[str, float]) -> None:
     """Joint names, link numbers, theta2, theta4 and the L3 dimension (mm)."""
-    o, a, b, c = (MM * p for p in (points.o, points.a, points.b, points.c))
-    e = points.coupler_direction
-    u = points.slider_direction
+    o, a, b, c, e, u = _in_millimetres(points)
     crank = MM * geometry.crank_length
     offset = MM * geometry.slider_offset
     theta2 = math.atan2(a[1], a[0])
@@ -332,7 +295,7 @@ def _annotate(ax: Axes, geometry: Geometry, points: MechanismPoints,
     _angle_arc(ax, o, 0.45 * crank, 0.0, sweep2, r'$\theta_2$', LINK_COLORS[2])
     reference = 1.6 * offset
     ax.plot([c[0], c[0] + reference], [c[1], c[1]], color='0.4', lw=0.8, ls='--', zorder=1)
-    _angle_arc(ax, c, 0.75 * offset, 0.0, points.slider_angle, r'$\theta_4$',
+    _angle_arc(ax, c, 0.75 * offset, 0.0, state.slider_angle, r'$\theta_4$',
                LINK_COLORS[4], label_at=0.3)
 
     # L3 dimension B-A, offset away from C (outside the block).
@@ -386,10 +349,10 @@ def save_mechanism_figure(path: str, geometry: Geometry,
     """
     figure = _new_figure(7.0, 4.6, dpi=120.0)
     ax = figure.add_subplot(1, 1, 1)
-    points = draw_mechanism(ax, geometry, crank_angle, labels=True)
+    state = draw_mechanism(ax, geometry, crank_angle, labels=True)
     ax.set_title(f'Inverted slider-crank at $\\theta_2$ = {math.degrees(crank_angle):.0f}°: '
-                 f'$\\theta_4$ = {math.degrees(points.slider_angle):.2f}°, '
-                 f'$L_3$ = {MM * points.coupler_length:.2f} mm\n'
+                 f'$\\theta_4$ = {math.degrees(state.slider_angle):.2f}°, '
+                 f'$L_3$ = {MM * state.coupler_length:.2f} mm\n'
                  + _geometry_caption(geometry), fontsize=10)
     figure.tight_layout()
     figure.savefig(path)
@@ -539,10 +502,10 @@ def save_revolution_animation(path: str, geometry: Geometry, initial_angle: floa
     def update(frame: int) -> list:
         ax.clear()
         theta2 = float(angles[frame])
-        points = draw_mechanism(ax, geometry, theta2, labels=True)
+        state = draw_mechanism(ax, geometry, theta2, labels=True)
         ax.set_title(f'$\\theta_2$ = {math.degrees(theta2) % 360.0:5.1f}°   '
-                     f'$\\theta_4$ = {math.degrees(points.slider_angle):6.1f}°   '
-                     f'$L_3$ = {MM * points.coupler_length:5.2f} mm', fontsize=9)
+                     f'$\\theta_4$ = {math.degrees(state.slider_angle):6.1f}°   '
+                     f'$L_3$ = {MM * state.coupler_length:5.2f} mm', fontsize=9)
         return []
 
     update(0)

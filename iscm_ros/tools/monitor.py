@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 iscm-monitor: a live terminal view of what iscm_node publishes.
 
@@ -30,7 +44,8 @@ import sys
 import time
 from typing import Any, Deque, Optional, Sequence, TextIO
 
-from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, STATE_TOPICS
+from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_STATES_TOPIC,
+                                JOINT_VELOCITY_FIELDS, STATE_TOPICS, UNITS)
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
@@ -42,24 +57,11 @@ from std_msgs.msg import Float64
 FIELDS = ('crank_angle', 'crank_velocity', 'slider_angle', 'slider_angular_velocity',
           'slider_angular_acceleration', 'coupler_length', 'coupler_velocity',
           'coupler_acceleration')
-#: SI unit, then a human unit and the factor from SI to it.
-UNITS = {
-    'crank_angle': ('rad', 'deg', 180.0 / math.pi),
-    'crank_velocity': ('rad/s', 'rpm', 30.0 / math.pi),
-    'slider_angle': ('rad', 'deg', 180.0 / math.pi),
-    'slider_angular_velocity': ('rad/s', 'deg/s', 180.0 / math.pi),
-    'slider_angular_acceleration': ('rad/s^2', 'deg/s^2', 180.0 / math.pi),
-    'coupler_length': ('m', 'mm', 1e3),
-    'coupler_velocity': ('m/s', 'mm/s', 1e3),
-    'coupler_acceleration': ('m/s^2', 'mm/s^2', 1e3),
-}
 #: Float64 topic -> (JointState array, index) that carries the same value.
 SHARED_WITH_JOINT_STATE = {
-    'slider_angle': ('position', 1),
-    'coupler_length': ('position', 2),
-    'slider_angular_velocity': ('velocity', 1),
-    'coupler_velocity': ('velocity', 2),
-}
+    field: (array, index)
+    for array, fields in (('position', JOINT_POSITION_FIELDS), ('velocity', JOINT_VELOCITY_FIELDS))
+    for index, field in enumerate(fields) if field in FLOAT_TOPICS}
 HISTORY = 256
 RATE_WINDOW = 2.0
 #: Values of rmw's "sequence numbers unsupported" (rclpy gives None or UINT64_MAX).

@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 iscm-sweep: sample the ISCM over time; CSV, plots (paper Figs. 7-10), GIF.
 
@@ -29,6 +43,7 @@ import sys
 from typing import Any, Callable, Mapping, NoReturn, Optional, Sequence
 
 from iscm_ros import parameters
+from iscm_ros.interface import UNITS
 from iscm_ros.kinematics import (crank_motion, Extreme, Geometry, limit_positions, solve_states,
                                  STATE_FIELDS)
 import numpy as np
@@ -47,18 +62,6 @@ EXIT_USAGE = 2
 Array = NDArray[np.float64]
 States = Mapping[str, Array]
 
-#: Units of the state fields: (SI unit, display unit, factor SI -> display).
-UNITS = {
-    'crank_angle': ('rad', 'deg', 180.0 / math.pi),
-    'crank_velocity': ('rad/s', None, 1.0),
-    'crank_acceleration': ('rad/s^2', None, 1.0),
-    'slider_angle': ('rad', 'deg', 180.0 / math.pi),
-    'slider_angular_velocity': ('rad/s', None, 1.0),
-    'slider_angular_acceleration': ('rad/s^2', None, 1.0),
-    'coupler_length': ('m', 'mm', 1.0e3),
-    'coupler_velocity': ('m/s', 'mm/s', 1.0e3),
-    'coupler_acceleration': ('m/s^2', 'mm/s^2', 1.0e3),
-}
 OUTPUT_FIELDS = STATE_FIELDS[3:]
 
 
@@ -328,15 +331,14 @@ def build_summary(config: parameters.NodeConfig, times: Array, states: States,
 
 
 def _quantity(value: float, field: str) -> str:
-    """'0.0193649 m (19.3649 mm)': SI value, display unit in parentheses."""
-    unit, display, factor = UNITS[field]
-    text = f'{value:.6g} {unit}'
-    return f'{text} ({factor * value:.6g} {display})' if display else text
+    """'0.0193649 m (19.3649 mm)': SI value, a human unit in parentheses."""
+    unit, human_unit, factor = UNITS[field]
+    return f'{value:.6g} {unit} ({factor * value:.6g} {human_unit})'
 
 
 def format_summary(summary: Mapping[str, Any]) -> str:
     """
-    Render :func:`build_summary` as human-readable text (SI, mm/deg in parentheses).
+    Render :func:`build_summary` as human-readable text (SI, human units in parentheses).
 
     Parameters
     ----------

@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 URDF model of the ISCM, for robot_state_publisher, RViz and Foxglove.
 
@@ -36,7 +50,7 @@ import sys
 from typing import Optional, Sequence
 import xml.etree.ElementTree as ElementTree
 
-from iscm_ros.interface import DEFAULT_JOINT_NAMES, NODE_NAME
+from iscm_ros.interface import COLOURS, DEFAULT_JOINT_NAMES, NODE_NAME
 from iscm_ros.kinematics import Geometry
 from iscm_ros.parameters import build_config, ConfigError, load_parameter_file, MAX_CRANK_VELOCITY
 
@@ -56,13 +70,9 @@ DENSITY = 2700.0
 #: Placeholder joint effort limit [N m or N]: the model is kinematic only.
 EFFORT_LIMIT = 1000.0
 
-_MATERIALS = {
-    'iscm_ground': (0.55, 0.55, 0.55, 1.0),
-    'iscm_crank': (0.20, 0.45, 0.90, 1.0),
-    'iscm_slider': (0.20, 0.70, 0.30, 1.0),
-    'iscm_coupler': (0.95, 0.55, 0.10, 1.0),
-    'iscm_pin': (0.15, 0.15, 0.15, 1.0),
-}
+#: URDF material name -> RGBA, the colours of the markers.
+_MATERIALS = {'iscm_' + part: COLOURS[part]
+              for part in ('ground', 'crank', 'slider', 'coupler', 'pin')}
 
 
 def _number(value: float) -> str:

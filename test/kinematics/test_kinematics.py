@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Tests of the closed-form ISCM kinematics (iscm_ros.kinematics.closed_form).
 
@@ -10,6 +24,7 @@ root finder, geometry) or against a rounding bound derived in a comment.
 
 import math
 
+from helpers import angle_difference
 from hypothesis import given, settings, strategies as st
 from iscm_ros.kinematics import (ASSEMBLY_BRANCHES, crank_motion, Geometry, loop_closure_residual,
                                  MechanismState, solve_state, solve_states, STATE_FIELDS, TWO_PI,
@@ -71,11 +86,6 @@ seeds = st.integers(0, 2 ** 32 - 1)
 
 def both_branches(lengths):
     return [Geometry(*lengths, branch) for branch in ASSEMBLY_BRANCHES]
-
-
-def angle_difference(a, b):
-    """Signed a - b reduced to [-pi, pi] (exact remainder, no branch cut issue)."""
-    return np.vectorize(math.remainder)(np.asarray(a, dtype=float) - b, TWO_PI)
 
 
 def ulp_angle(angle):

@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Tests of the ISCM limit positions (iscm_ros.kinematics.limits) against brute force.
 
@@ -9,6 +23,7 @@ their crank angles, where they are real configurations but not extremes.
 
 import math
 
+from helpers import angle_difference
 from hypothesis import given, settings, strategies as st
 from iscm_ros.kinematics import (ASSEMBLY_BRANCHES, Extreme, Geometry, limit_positions,
                                  solve_state, solve_states, TWO_PI, wrap_angle)
@@ -42,11 +57,6 @@ def geometry_lengths(draw, long_crank=None):
     ratio = draw(st.floats(1.01, 10.0) if long_crank else st.floats(0.01, 0.99))
     crank = ground * ratio
     return ground, crank, draw(st.floats(0.01, 0.99)) * abs(ground - crank)
-
-
-def angle_difference(a, b):
-    """Return a - b reduced to [-pi, pi]."""
-    return math.remainder(a - b, TWO_PI)
 
 
 def crank_grid(phase):

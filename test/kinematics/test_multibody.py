@@ -1,8 +1,23 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Tests of the numerical multibody ISCM model (iscm_ros.kinematics.multibody)."""
 
 import math
 
-from iscm_ros.kinematics import Geometry
+from helpers import angle_difference
+from iscm_ros.kinematics import closed_form, Geometry
 from iscm_ros.kinematics.multibody import (MultibodyConvergenceError, MultibodySolution,
                                            MultibodySolver, solve_numerical_array, STATE_FIELDS)
 import numpy as np
@@ -128,7 +143,7 @@ def test_full_revolutions_warm_start_both_directions():
         for angle in angles:
             warm = solver.solve(angle, 15.0, 0.0)
             cold = MultibodySolver(geometry).solve(angle, 15.0, 0.0)
-            assert abs(_wrap(warm.slider_angle - cold.slider_angle)) < 1e-11
+            assert abs(angle_difference(warm.slider_angle, cold.slider_angle)) < 1e-11
             assert warm.coupler_length == pytest.approx(cold.coupler_length, rel=1e-11)
             assert warm.slider_angular_velocity == pytest.approx(
                 cold.slider_angular_velocity, rel=1e-9, abs=1e-9)
@@ -183,6 +198,11 @@ def test_invalid_arguments():
         MultibodySolver(Geometry()).solve(float('nan'), 1.0, 0.0)
 
 
+def test_state_fields_are_the_closed_form_fields():
+    # The solver names its fields itself (independence); they must still be the same columns.
+    assert STATE_FIELDS == closed_form.STATE_FIELDS == closed_form.MechanismState._fields
+
+
 def test_array_interface_broadcasts_and_matches_scalar():
     geometry = Geometry(assembly_branch='negative')
     angles = np.linspace(-np.pi, np.pi, 12).reshape(3, 4)
@@ -208,7 +228,7 @@ def test_matches_closed_form_kinematics():
         for name in STATE_FIELDS:
             num = np.array([getattr(s, name) for s in numerical], dtype=float)
             ana = np.array([getattr(s, name) for s in analytical], dtype=float)
-            diff = _wrap(num - ana) if name in ANGLE_FIELDS else num - ana
+            diff = angle_difference(num, ana) if name in ANGLE_FIELDS else num - ana
             scale = max(float(np.abs(ana).max()), 1e-300)
             if name == 'coupler_length':
                 scale = max(scale, geometry.ground_length)

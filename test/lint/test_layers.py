@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The maths and the parameter rules stay ROS-free: no rclpy, no message package."""
 
 import ast
@@ -5,6 +19,7 @@ from pathlib import Path
 import subprocess
 import sys
 
+from helpers import is_ros_module
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -19,12 +34,6 @@ def _pure_modules() -> list[Path]:
     return modules
 
 
-def _is_ros(module: str) -> bool:
-    top = module.split('.')[0]
-    return top.startswith('rcl') or top.endswith('_msgs') or top.endswith('_interfaces') \
-        or top in ('builtin_interfaces', 'rosidl_runtime_py', 'ament_index_python')
-
-
 def test_the_pure_layers_exist():
     assert len(_pure_modules()) >= 8
 
@@ -36,7 +45,7 @@ def test_no_ros_import_in_the_source(path):
                 for alias in node.names]
     imported += [node.module for node in ast.walk(tree)
                  if isinstance(node, ast.ImportFrom) and node.module and not node.level]
-    assert not [name for name in imported if _is_ros(name)]
+    assert not [name for name in imported if is_ros_module(name)]
 
 
 def test_importing_the_pure_layers_loads_no_ros_module():
@@ -53,4 +62,4 @@ def test_importing_the_pure_layers_loads_no_ros_module():
     assert result.returncode == 0, result.stderr
     loaded = result.stdout.split()
     assert 'iscm_ros.kinematics.closed_form' in loaded
-    assert not [name for name in loaded if _is_ros(name)]
+    assert not [name for name in loaded if is_ros_module(name)]

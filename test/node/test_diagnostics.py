@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Tests of the node health summary (iscm_ros.node.diagnostics): pure, no node."""
 
 import math
@@ -8,6 +22,8 @@ from iscm_ros.node.diagnostics import build_diagnostic_array, build_status, Rate
 from iscm_ros.parameters import build_config
 import numpy as np
 import pytest
+
+pytestmark = pytest.mark.ros
 
 SECOND = 1_000_000_000
 START = 1_700_000_000 * SECOND

@@ -1,12 +1,29 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Four iscm_node processes in four namespaces: each carries its own, correct data."""
 
 import os
 
 from iscm_ros.parameters import build_config, load_parameter_file
+import pytest
 from ros_harness import (assert_matches_kinematics, Listener, matches_kinematics, NodeProcess,
                          random_domain_id, REPO)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+
+pytestmark = pytest.mark.ros
 
 FOUR_CORNERS = os.path.join(REPO, 'config', 'four_corners.yaml')
 CORNERS = ('front_left', 'front_right', 'rear_left', 'rear_right')

@@ -1,15 +1,33 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Tests of the RViz markers (iscm_ros.node.markers): pure, no node."""
 
 import math
 
 from builtin_interfaces.msg import Time
+from iscm_ros.interface import COLOURS
 from iscm_ros.kinematics import Geometry, solve_state
+from iscm_ros.kinematics.points import mechanism_points
 from iscm_ros.node.markers import (build_dynamic_markers, build_static_markers, delete_all_markers,
-                                   DYNAMIC_IDS, mechanism_points, MechanismMarkers, NAMESPACE,
-                                   STATIC_IDS, update_dynamic_markers)
+                                   DYNAMIC_IDS, MechanismMarkers, NAMESPACE, STATIC_IDS,
+                                   update_dynamic_markers)
 import numpy as np
 import pytest
 from visualization_msgs.msg import Marker, MarkerArray
+
+pytestmark = pytest.mark.ros
 
 GEOMETRIES = [
     Geometry(0.030, 0.010, 0.005, 'positive'),
@@ -143,3 +161,16 @@ def test_delete_all():
     assert len(array.markers) == 1
     assert array.markers[0].action == Marker.DELETEALL
     assert array.markers[0].ns == NAMESPACE
+
+
+def test_marker_colours_are_the_shared_ones():
+    """The markers draw each part in its colour of iscm_ros.interface (as the URDF does)."""
+    geometry = GEOMETRIES[0]
+    markers = build_static_markers(geometry).markers + build_dynamic_markers(geometry).markers
+    colours = {marker.id: (marker.color.r, marker.color.g, marker.color.b, marker.color.a)
+               for marker in markers}
+    assert colours[0] == pytest.approx(COLOURS['ground'])
+    assert colours[1] == colours[2] == pytest.approx(COLOURS['pin'])
+    parts = ('crank', 'slider', 'coupler', 'joint', 'joint', 'label')
+    for marker_id, part in zip(DYNAMIC_IDS, parts, strict=True):
+        assert colours[marker_id] == pytest.approx(COLOURS[part])  # ColorRGBA is float32

@@ -1,14 +1,31 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """iscm_node's markers and diagnostics over real DDS."""
 
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from iscm_ros.kinematics import Geometry, solve_state
-from iscm_ros.node.markers import mechanism_points
+from iscm_ros.kinematics.points import mechanism_points
+import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import Listener, NodeProcess, random_domain_id
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
+
+pytestmark = pytest.mark.ros
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -1,13 +1,29 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """The node's central guard, driven tick by tick in this process (no DDS peer needed)."""
 
 import math
 
 from iscm_ros.kinematics import MechanismState
-from iscm_ros.node import iscm_node as node_module
+from iscm_ros.node import iscm_node as node_module, state_publisher
 import pytest
 import rclpy
 from rclpy.context import Context
 from ros_harness import random_domain_id
+
+pytestmark = pytest.mark.ros
 
 
 @pytest.fixture
@@ -62,13 +78,13 @@ def test_typed_fallback_publishes_the_same_data(monkeypatch):
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64
 
-    monkeypatch.setattr(node_module, 'packers_agree', lambda pack, names: False)
+    monkeypatch.setattr(state_publisher, 'packers_agree', lambda pack, names: False)
     context = Context()
     rclpy.init(context=context, domain_id=random_domain_id(),
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
     try:
         iscm = node_module.IscmNode(context=context)
-        assert iscm._pack_joint_state is None
+        assert not iscm._state_publisher.serialised
         listener = rclpy.create_node('listener', context=context)
         received = {'joint_states': [], 'coupler_length': []}
         listener.create_subscription(JointState, 'joint_states',

@@ -1,35 +1,41 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """iscm_node over real DDS: topics, rate, consistency, namespaces, sim time, parameters."""
 
-import math
 import textwrap
 
 from builtin_interfaces.msg import Time
+from helpers import angle_difference
 from iscm_ros.interface import FLOAT_TOPICS
 from iscm_ros.kinematics import Geometry, solve_state
 import pytest
-from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, random_domain_id,
-                         set_parameters, stamp_ns, stamp_seconds)
+from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, set_parameters,
+                         stamp_ns, stamp_seconds)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+pytestmark = pytest.mark.ros
+
 DEFAULT = Geometry()
-
-
-def angle_difference(a: float, b: float) -> float:
-    """Return a - b wrapped to (-pi, pi]."""
-    return math.pi - (math.pi - (a - b)) % (2.0 * math.pi)
 
 
 def subscribe_all(listener: Listener, namespace: str) -> None:
     listener.subscribe(f'{namespace}/joint_states', JointState)
     for topic in FLOAT_TOPICS:
         listener.subscribe(f'{namespace}/{topic}', Float64)
-
-
-@pytest.fixture
-def domain():
-    return random_domain_id()
 
 
 def test_topics_rate_stamps_and_consistency(domain):
@@ -180,3 +186,20 @@ def test_runtime_geometry_change_applies_at_the_next_tick(domain):
         listener.clear()
         messages = listener.wait_for_messages('/geo/joint_states', 20)
     assert_matches_kinematics(messages, Geometry(ground_length=0.050))
+
+
+def test_zero_slider_offset_runs_and_matches_the_closed_form(domain):
+    # slider_offset = 0: the coupler line passes through C (the strut axis through the
+    # ball joint of a MacPherson corner), accepted since issue 10.
+    geometry = Geometry(slider_offset=0.0)
+    with Listener(domain) as listener:
+        listener.subscribe('/zero/joint_states', JointState)
+        with NodeProcess(domain, namespace='/zero', parameters={'slider_offset': 0.0}) as node:
+            messages = listener.wait_for_messages('/zero/joint_states', 30)
+            assert node.stop()[0] == 0, node.stderr
+    assert len(messages) >= 30
+    assert_matches_kinematics(messages, geometry)
+    # Not the default geometry's stream: the offset really is in force.
+    assert not all(m.position[1] == pytest.approx(
+        solve_state(DEFAULT, m.position[0], m.velocity[0], 0.0).slider_angle, abs=1e-9)
+        for m in messages)

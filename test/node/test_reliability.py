@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Reliability of iscm_node over real DDS: bad input, runtime sets, clock, shutdown.
 
@@ -35,6 +49,7 @@ import subprocess
 import time
 
 from builtin_interfaces.msg import Time
+from helpers import angle_difference
 from iscm_ros.interface import FLOAT_TOPICS, MAX_PUBLISH_RATE
 from iscm_ros.kinematics import Geometry, loop_closure_residual, MechanismState, solve_state
 from iscm_ros.parameters import MAX_CRANK_VELOCITY, PARAMETERS
@@ -47,6 +62,8 @@ from ros_harness import (assert_matches_kinematics, get_parameters, Listener, No
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+
+pytestmark = pytest.mark.ros
 
 DEFAULT = Geometry()
 DEFAULTS = {spec.name: spec.default for spec in PARAMETERS}
@@ -84,17 +101,7 @@ def summary():
     print('\n'.join(lines))
 
 
-@pytest.fixture
-def domain():
-    return random_domain_id()
-
-
 # --- helpers ----------------------------------------------------------------------------
-def angle_difference(a: float, b: float) -> float:
-    """Return a - b wrapped to (-pi, pi]."""
-    return math.pi - (math.pi - (a - b)) % (2.0 * math.pi)
-
-
 def rebuilt_state(message) -> MechanismState:
     """Return the MechanismState a JointState carries (accelerations are not in it)."""
     (crank_angle, slider_angle, coupler_length) = message.position
@@ -186,9 +193,9 @@ BAD_FILES = [
     ('crank_length_zero', params_text('crank_length: 0.0'), ['crank_length', '0.0', '> 0']),
     ('crank_length_negative', params_text('crank_length: -0.01'),
      ['crank_length', '-0.01', '> 0']),
-    ('slider_offset_zero', params_text('slider_offset: 0.0'), ['slider_offset', '0.0', '> 0']),
+    # slider_offset = 0 (coupler line through C) is a valid ISCM since issue 10.
     ('slider_offset_negative', params_text('slider_offset: -0.005'),
-     ['slider_offset', '-0.005', '> 0']),
+     ['slider_offset', '-0.005', '>= 0']),
     ('ground_length_nan', params_text('ground_length: .nan'), ['ground_length', 'nan', 'finite']),
     ('crank_length_inf', params_text('crank_length: .inf'), ['crank_length', 'inf', 'finite']),
     ('slider_offset_minus_inf', params_text('slider_offset: -.inf'),

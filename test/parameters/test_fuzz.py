@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Hypothesis fuzz of the paths bad input takes: geometry, parameter files, the node's check.
 
@@ -7,10 +21,11 @@ Hypothesis fuzz of the paths bad input takes: geometry, parameter files, the nod
 (b) Parameter files as YAML text (dumped from generated dictionaries, or raw
     and malformed) through params.load_parameter_file + params.build_config,
     the validation the node runs: ConfigError or a NodeConfig that solves.
-(c) The node's own pre-rcl check, iscm_ros.node.check_command_line, on
+(c) The node's pre-rcl check, iscm_ros.parameters.check_ros_arguments, on
     the same files and on odd argument lists: ConfigError or nothing.
 
-ROS-free except (c), which imports the node module (rclpy) but starts nothing.
+ROS-free except the node-guard test of (a), which imports the node module (rclpy)
+but starts nothing.
 """
 
 import math
@@ -19,9 +34,10 @@ import os
 from hypothesis import example, given, HealthCheck, settings, strategies as st
 from iscm_ros.kinematics import (ASSEMBLY_BRANCHES, Geometry, GeometryError, loop_closure_residual,
                                  MAX_LENGTH, MIN_LENGTH, solve_state)
-from iscm_ros.parameters import (build_config, ConfigError, load_parameter_file,
-                                 MAX_CRANK_ACCELERATION, MAX_CRANK_VELOCITY, NodeConfig,
-                                 PARAMETERS, ROS_PARAMETERS, unknown_parameter_warnings)
+from iscm_ros.parameters import (build_config, check_ros_arguments, ConfigError,
+                                 load_parameter_file, MAX_CRANK_ACCELERATION, MAX_CRANK_VELOCITY,
+                                 NodeConfig, PARAMETERS, ROS_PARAMETERS, SPECS,
+                                 unknown_parameter_warnings)
 import pytest
 import yaml
 
@@ -100,6 +116,7 @@ def test_any_geometry_is_refused_or_solves(lengths, crank_angle, crank_velocity,
     assert_solves(geometry, crank_angle, crank_velocity, crank_acceleration)
 
 
+@pytest.mark.ros
 @pytest.mark.parametrize('lengths', [(1e-9, 1.0, 0.4999999995), (1e-3, 1e5, 5e4),
                                      (1e-3, 1e4, 5e3), (0.03, 0.01, 0.005)])
 def test_crank_much_longer_than_ground_passes_the_node_guard(lengths):
@@ -271,7 +288,6 @@ def test_malformed_yaml_is_refused_or_valid(fuzz_dir, text):
 @FUZZ
 @given(text=yaml_texts(), layout=st.sampled_from(['plain', 'twice', 'after_p', 'in_node_args']))
 def test_node_check_command_line_raises_only_config_error(fuzz_dir, text, layout):
-    from iscm_ros.node.iscm_node import check_command_line
     path = write_file(fuzz_dir, text)
     args = {
         'plain': ['--ros-args', '--params-file', path],
@@ -280,7 +296,7 @@ def test_node_check_command_line_raises_only_config_error(fuzz_dir, text, layout
         'in_node_args': ['--params-file', path, '--ros-args', '--params-file', path],
     }[layout]
     try:
-        check_command_line(args)
+        check_ros_arguments(args, SPECS)
     except ConfigError:
         pass
 
@@ -291,8 +307,7 @@ def test_node_check_command_line_raises_only_config_error(fuzz_dir, text, layout
                      '', '.', '/', '\x00']),
     st.text(max_size=8)), max_size=8))
 def test_node_check_command_line_odd_arguments(args):
-    from iscm_ros.node.iscm_node import check_command_line
     try:
-        check_command_line(args)
+        check_ros_arguments(args, SPECS)
     except ConfigError:
         pass

@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Tests of geometry validation and of iscm_node's parameters (iscm_ros.parameters)."""
 
 import math
@@ -7,12 +21,16 @@ from hypothesis import given, settings, strategies as st
 from iscm_ros.interface import MAX_PUBLISH_RATE
 from iscm_ros.kinematics import (Geometry, GeometryError, MAX_LENGTH, MIN_COUPLER_FRACTION,
                                  MIN_LENGTH, solve_state, validate_geometry)
-from iscm_ros.parameters import (build_config, check_value, ConfigError, load_parameter_file,
-                                 MAX_CRANK_ACCELERATION, MAX_CRANK_VELOCITY,
-                                 NodeConfig, PARAMETERS, SPECS, unknown_parameter_warnings)
+from iscm_ros.kinematics.geometry import check_slider_offset
+from iscm_ros.parameters import (build_config, check_ros_arguments, check_value, ConfigError,
+                                 load_parameter_file, MAX_CRANK_ACCELERATION,
+                                 MAX_CRANK_VELOCITY, NodeConfig, PARAMETERS, SPECS,
+                                 unknown_parameter_warnings)
 import pytest
 
 LENGTHS = ('ground_length', 'crank_length', 'slider_offset')
+#: L1 and L2 must be > 0; L4 may be 0 (geometry.check_slider_offset).
+POSITIVE_LENGTHS = ('ground_length', 'crank_length')
 DOUBLES = tuple(spec.name for spec in PARAMETERS if type(spec.default) is float)
 GOOD_LENGTHS = {'ground_length': 0.030, 'crank_length': 0.010, 'slider_offset': 0.005}
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -39,7 +57,7 @@ def geometry_error(**overrides):
 # geometry.validate_geometry
 # --------------------------------------------------------------------------
 
-@pytest.mark.parametrize('name', LENGTHS)
+@pytest.mark.parametrize('name', POSITIVE_LENGTHS)
 @pytest.mark.parametrize('value', [0.0, -0.0, -1e-3, -5.0, math.nan, math.inf, -math.inf])
 def test_geometry_rejects_non_positive_or_non_finite(name, value):
     message = geometry_error(**{name: value})
@@ -126,7 +144,7 @@ def test_double_not_finite(name, value):
     assert 'finite' in message
 
 
-@pytest.mark.parametrize('name', LENGTHS)
+@pytest.mark.parametrize('name', POSITIVE_LENGTHS)
 @pytest.mark.parametrize('value', [0.0, -0.0, -0.01])
 def test_length_not_positive(name, value):
     message = config_error({name: value})
@@ -134,7 +152,7 @@ def test_length_not_positive(name, value):
     assert '> 0' in message
 
 
-@pytest.mark.parametrize('name', LENGTHS)
+@pytest.mark.parametrize('name', POSITIVE_LENGTHS)
 @pytest.mark.parametrize('value', [1e-10, 5e-324, 2e6, 1.3407807929942597e+154, 1e308])
 def test_length_outside_the_representable_range(name, value):
     """Beyond [MIN_LENGTH, MAX_LENGTH] the closed form under- or overflows."""
@@ -143,6 +161,16 @@ def test_length_outside_the_representable_range(name, value):
     assert f'[{MIN_LENGTH!r}, {MAX_LENGTH!r}]' in message
     with pytest.raises(ConfigError):
         check_value(name, value)
+
+
+@pytest.mark.parametrize('value', [-0.01, -5e-324, 2e6, 1e308])
+def test_slider_offset_follows_the_geometry_rule(value):
+    """L4 may be 0 (issue 10): the parameter takes geometry's own check, not a copy."""
+    message = config_error({'slider_offset': value})
+    with pytest.raises(GeometryError) as info:
+        check_slider_offset(value)
+    assert message == str(info.value)
+    assert build_config({'slider_offset': 0.0}).geometry.slider_offset == 0.0
 
 
 @pytest.mark.parametrize('lengths', [(MAX_LENGTH, MAX_LENGTH / 3, MAX_LENGTH / 7),
@@ -500,10 +528,9 @@ def test_exponent_floats_in_a_parameter_file_are_doubles(tmp_path):
 
 
 def test_command_line_is_checked_with_the_same_rules(tmp_path):
-    from iscm_ros.node.iscm_node import check_command_line
-    check_command_line(['iscm_node', '--ros-args', '-p', 'crank_velocity:=1e3'])
+    check_ros_arguments(['iscm_node', '--ros-args', '-p', 'crank_velocity:=1e3'], SPECS)
     for bad in ('ground_length:=abc', 'publish_rate:=50', 'use_sim_time:=1',
                 'joint_names:=[a,1,c]'):
         with pytest.raises(ConfigError) as info:
-            check_command_line(['iscm_node', '--ros-args', '-p', bad])
+            check_ros_arguments(['iscm_node', '--ros-args', '-p', bad], SPECS)
         assert bad.split(':=')[0] in str(info.value)

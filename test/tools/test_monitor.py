@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Tests of iscm-monitor: sample matching (pure) and the CLI against the real node."""
 
 import math
@@ -14,6 +28,8 @@ from iscm_ros.kinematics import Geometry, solve_state
 from iscm_ros.tools import monitor
 import pytest
 import ros_harness
+
+pytestmark = pytest.mark.ros
 
 MONITOR = [sys.executable, '-m', 'iscm_ros.tools.monitor']
 LINE = re.compile(r'^(\w+)\s*:\s*(\S+)')

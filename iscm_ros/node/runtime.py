@@ -1,0 +1,146 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Process plumbing for the package's nodes: start-up, executor, signals, teardown.
+
+:func:`run` is a node's whole ``main``: bad start-up input ends the process with one
+FATAL line and status 1, SIGINT/SIGTERM with a clean teardown and status 0.
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import sys
+from typing import Any, Callable, Mapping, Optional
+
+from iscm_ros.interface import EXECUTORS
+from iscm_ros.parameters import check_ros_arguments, ConfigError, ParameterSpec
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.logging import get_logger_level, LoggingSeverity, set_logger_level
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+
+RCLError = _rclpy.RCLError
+#: Longest wait [s] before a signal is noticed while no callback runs (e.g. no /clock yet).
+SPIN_SLICE = 0.2
+#: The source locations rcl appends to its errors (', at /project/src/parse.c:350').
+_RCL_LOCATION = re.compile(r', at \S+:\d+')
+
+
+class ShutdownRequest:
+    """
+    SIGINT/SIGTERM handler that ends the spin loop between two callbacks.
+
+    rclpy's own handlers shut the context down at once, so a callback in flight fails
+    ("publisher's context is invalid"); this one only completes :attr:`future`, and the
+    node is torn down after the executor has returned.
+    """
+
+    def __init__(self) -> None:
+        self.future = Future()
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        if not self.future.done():
+            self.future.set_result(signum)
+
+    def install(self) -> None:
+        """Handle SIGINT and SIGTERM from now on."""
+        signal.signal(signal.SIGINT, self)
+        signal.signal(signal.SIGTERM, self)
+
+
+def make_executor(name: str) -> Executor:
+    """Return the executor named by a node's ``executor`` parameter."""
+    if name == EXECUTORS[0]:  # 'events'
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    return SingleThreadedExecutor()
+
+
+def spin_until_shutdown(executor: Executor, stop: Future) -> None:
+    """
+    Spin until ``stop`` completes or the context shuts down.
+
+    rclpy 7.1's EventsExecutor.spin() and its unbounded spin_until_future_complete() run
+    no timer and busy-spin, and each bounded spin_until_future_complete() leaves 24 B
+    behind (the SingleThreadedExecutor's ~500 B: a done-callback on ``stop`` per call);
+    spin_once() with a timeout leaks nothing and lets a signal end the loop within
+    :data:`SPIN_SLICE` (docs: README "Long runs").
+    """
+    while not stop.done() and rclpy.ok():
+        executor.spin_once(timeout_sec=SPIN_SLICE)
+
+
+def _init(args: Optional[list[str]]) -> None:
+    """rclpy.init, without rcl's own log line on a refusal (the caller's line says it)."""
+    level = get_logger_level('rcl')
+    set_logger_level('rcl', LoggingSeverity.FATAL)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    finally:
+        if get_logger_level('rcl') == LoggingSeverity.FATAL:  # not set by --log-level
+            set_logger_level('rcl', level)
+
+
+def _one_line(error: Exception) -> str:
+    return ' '.join(_RCL_LOCATION.sub('', str(error)).split())
+
+
+def run(node_factory: Callable[[], Node], specs: Mapping[str, ParameterSpec],
+        logger_name: str, args: Optional[list[str]] = None) -> int:
+    """
+    Run one node until SIGINT/SIGTERM: 0 on a clean shutdown, 1 on bad start-up input.
+
+    The node validates its parameters once, in ``node_factory``, on the values rcl
+    resolved; before rcl, :func:`~iscm_ros.parameters.check_ros_arguments` checks only
+    what rcl would refuse without a reason or drop without a word.  The executor is
+    the one the node's ``executor`` parameter names.
+    """
+    logger = rclpy.logging.get_logger(logger_name)
+    shutdown = ShutdownRequest()
+    shutdown.install()
+    try:
+        check_ros_arguments(sys.argv if args is None else args, specs)
+        _init(args)
+    except (ConfigError, RCLError) as error:
+        logger.fatal(f'cannot start: {_one_line(error)}')
+        return 1
+    node = executor = None
+    try:
+        node = node_factory()
+        executor = make_executor(node.get_parameter('executor').value)
+        executor.add_node(node)
+        spin_until_shutdown(executor, shutdown.future)
+    except (ConfigError, ParameterException) as error:
+        logger.fatal(f'invalid parameters: {_one_line(error)}')
+        return 1
+    except ExternalShutdownException:
+        pass
+    finally:
+        # Ctrl-C reaches the node twice under ros2 launch (the terminal's process group, then
+        # launch itself): ignore further signals so teardown cannot be interrupted.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

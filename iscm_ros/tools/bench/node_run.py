@@ -1,0 +1,155 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""One node run: start the node process, record it for a window, stop it, summarise."""
+
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import tempfile
+import time
+from typing import Any, Optional, Sequence
+
+from iscm_ros.interface import FLOAT_TOPICS, STATE_TOPICS
+from iscm_ros.tools.bench.cpu import machine_busy_seconds, process_cpu_seconds
+from iscm_ros.tools.bench.files import ros_environment
+from iscm_ros.tools.bench.recorder import check_stamp_offset, Recorder, stamp_of
+from iscm_ros.tools.ros_env import random_domain_id
+import numpy as np
+
+
+def _percentiles(values: np.ndarray) -> tuple[float, float, float]:
+    if values.size == 0:
+        return (math.nan, math.nan, math.nan)
+    p50, p99 = np.percentile(values, [50.0, 99.0])
+    return float(p50), float(p99), float(values.max())
+
+
+def summarise(rate: float, window_s: float, joint_states: list[tuple[int, bytes]],
+              counts: list[int], cpu_s: float,
+              topics: Sequence[str] = STATE_TOPICS) -> dict[str, Any]:
+    """Compute the figures of one node run from what the recorder got on ``topics``."""
+    received = np.array([receipt for receipt, _ in joint_states], dtype=np.int64)
+    stamps = np.array([stamp_of(data) for _, data in joint_states], dtype=np.int64)
+    order = np.argsort(stamps, kind='stable')
+    periods = np.diff(stamps[order]).astype(np.float64)
+    deviation_ms = np.abs(periods - 1e9 / rate) * 1e-6
+    latency_ms = (received - stamps).astype(np.float64) * 1e-6
+    dev50, dev99, dev_max = _percentiles(deviation_ms)
+    lat50, lat99, lat_max = _percentiles(latency_ms)
+    topic_rates = {topic: count / window_s for topic, count in zip(topics, counts)}
+    achieved = min(topic_rates.values())
+    return {
+        'window_s': window_s,
+        'samples': int(counts[0]),
+        'topic_rates_hz': topic_rates,
+        'achieved_rate_hz': achieved,
+        'achieved_rate_fraction': achieved / rate,
+        'period_dev_p50_ms': dev50,
+        'period_dev_p99_ms': dev99,
+        'period_dev_max_ms': dev_max,
+        'cpu_cores': cpu_s / window_s,
+        'latency_p50_ms': lat50,
+        'latency_p99_ms': lat99,
+        'latency_max_ms': lat_max,
+    }
+
+
+def measure_node(command: list[str], params_file: str, rate: float, duration: float,
+                 warmup: float, executor: Optional[str] = None,
+                 avoid_domains: Sequence[int] = (), start_timeout: float = 30.0,
+                 extra_args: Sequence[str] = (),
+                 float_topics: Sequence[str] = FLOAT_TOPICS) -> dict[str, Any]:
+    """Start one node process, record it (joint_states, ``float_topics``); its figures."""
+    domain = random_domain_id(avoid_domains)
+    args = list(command) + ['--ros-args', '--params-file', params_file,
+                            '-p', f'publish_rate:={float(rate)!r}']
+    if executor is not None:
+        args += ['-p', f'executor:={executor}']
+    args += list(extra_args)
+    recorder = Recorder(domain, float_topics)
+    process = None
+    result: dict[str, Any] = {'domain_id': domain, 'command': args}
+    log = tempfile.TemporaryFile(mode='w+')  # a pipe could fill and block the node
+    try:
+        process = subprocess.Popen(args, env=ros_environment(domain),
+                                   stdout=subprocess.DEVNULL, stderr=log, text=True)
+        deadline = time.monotonic() + start_timeout
+        while min(recorder.counts) == 0:
+            if process.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError('the node published nothing on '
+                                   + ', '.join(t for t, c in zip(recorder.topics,
+                                                                 recorder.counts)
+                                               if c == 0))
+            time.sleep(0.02)
+        check_stamp_offset(recorder.joint_states[0][1])
+        time.sleep(warmup)
+        recorder.restart()
+        cpu_start = process_cpu_seconds(process.pid)
+        machine_start = machine_busy_seconds()
+        own_start = time.process_time()
+        start = time.monotonic()
+        time.sleep(duration)
+        cpu_end = process_cpu_seconds(process.pid)
+        machine_end = machine_busy_seconds()
+        own_end = time.process_time()
+        window = time.monotonic() - start
+        joint_states, counts = recorder.stop()
+        if process.poll() is not None:
+            raise RuntimeError(f'the node exited during the measurement ({process.returncode})')
+        result.update(summarise(rate, window, joint_states, counts, cpu_end - cpu_start,
+                                recorder.topics))
+        result['subscriber_cpu_cores'] = (own_end - own_start) / window
+        result['other_load_cores'] = max(0.0, (machine_end - machine_start) - (
+            cpu_end - cpu_start) - (own_end - own_start)) / window
+    except RuntimeError as error:
+        result['error'] = str(error)
+    finally:
+        recorder.close()
+        if process is not None:
+            stop_process(process)
+        log.seek(0)
+        result['stderr_tail'] = log.read()[-2000:]
+        log.close()
+    return result
+
+
+def stop_process(process: subprocess.Popen) -> None:
+    """Stop ``process`` as Ctrl-C does (SIGINT), killing it after 10 s."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        process.wait(timeout=10.0)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+
+
+def measure_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
+    """Run the baseline, then iscm_node per executor, at each rate of ``settings``."""
+    nodes = []
+    used: list[int] = []
+    for rate in settings['rates']:
+        runs = [('baseline', settings['baseline_command'], None)]
+        runs += [('iscm_node', settings['node_command'], executor)
+                 for executor in settings['executors']]
+        for name, command, executor in runs:
+            result = measure_node(command, settings['params_file'], rate, settings['duration'],
+                                  settings['warmup'], executor=executor, avoid_domains=used)
+            used.append(result['domain_id'])
+            result.update({'node': name, 'rate': rate, 'executor': executor})
+            nodes.append(result)
+    return nodes

@@ -1,0 +1,65 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The parts of the report: each measures into ``report[key]`` and turns that into rows.
+
+A new part (say a second node, or a soak run) is one more :class:`Section` in
+:data:`SECTIONS`: its ``measure(settings)`` returns JSON-ready data, its ``rows(data)``
+the table rows (:func:`~iscm_ros.tools.bench.targets.make_row`), and its
+``errors(data)`` one line per measurement that failed (exit status 1).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, NamedTuple
+
+from iscm_ros.tools.bench.kinematics import bench_kinematics
+from iscm_ros.tools.bench.node_run import measure_nodes
+from iscm_ros.tools.bench.targets import kinematics_rows, node_errors, node_rows, Row
+
+
+def _no_errors(data: Any) -> list[str]:
+    return []
+
+
+class Section(NamedTuple):
+    """One part of the report and of the table."""
+
+    key: str
+    """Where its data goes in the report (and the JSON)."""
+    measure: Callable[[dict[str, Any]], Any]
+    """``measure(settings) -> data``, the settings of the run (duration, rates, ...)."""
+    rows: Callable[[Any], list[Row]]
+    """``rows(data)``: its table rows."""
+    errors: Callable[[Any], list[str]] = _no_errors
+    """``errors(data)``: a line per measurement that could not be made."""
+
+
+SECTIONS = (
+    Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows),
+    Section('nodes', measure_nodes, node_rows, node_errors),
+)
+
+
+def evaluate(report: dict[str, Any]) -> list[Row]:
+    """List the table rows (also the JSON ``rows``) of every section in ``report``."""
+    return [row for section in SECTIONS if section.key in report
+            for row in section.rows(report[section.key])]
+
+
+def errors(report: dict[str, Any]) -> list[str]:
+    """List what could not be measured, over every section in ``report``."""
+    return [line for section in SECTIONS if section.key in report
+            for line in section.errors(report[section.key])]

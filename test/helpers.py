@@ -1,0 +1,41 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Pure helpers shared by the tests (no ROS import): angle arithmetic, ROS module names."""
+
+import math
+
+import numpy as np
+
+_TWO_PI = 2.0 * math.pi
+
+
+def angle_difference(a, b):
+    """
+    Return a - b reduced to [-pi, pi] [rad], for scalars or arrays.
+
+    The exact IEEE remainder: no rounding, no branch-cut surprise near +-pi.
+    """
+    difference = np.subtract(a, b, dtype=float)
+    if difference.ndim == 0:
+        return math.remainder(float(difference), _TWO_PI)
+    return np.vectorize(math.remainder, otypes=[float])(difference, _TWO_PI)
+
+
+def is_ros_module(name: str) -> bool:
+    """Tell whether importing module ``name`` needs ROS 2 (rclpy, messages, launch, ament)."""
+    top = name.split('.')[0]
+    return top.startswith(('rcl', 'rmw', 'rosidl', 'launch')) \
+        or top.endswith(('_msgs', '_srvs', '_interfaces')) \
+        or top in ('builtin_interfaces', 'ament_index_python')
