@@ -71,6 +71,7 @@ setup(
             'iscm-bench = iscm_ros.tools.bench:main',
             'iscm-monitor = iscm_ros.tools.monitor:main',
             'iscm-urdf = iscm_ros.tools.urdf:main',
+            'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
         ],
     },
 )

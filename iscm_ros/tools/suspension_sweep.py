@@ -1,0 +1,257 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+iscm-suspension: sweep a MacPherson corner over wheel travel; CSV, damper table, plot.
+
+Usage::
+
+    iscm-suspension --params-file FILE [--travel-min M] [--travel-max M]
+                    [--samples N] [--csv PATH] [--plot PATH] [--table PATH] [--json]
+
+The corner is read from the ROS 2 parameter file of ``macpherson_node``
+(``hardpoints.*``, ``travel.*``, ``drive.*``; docs/suspension.md) and solved
+through the ISCM (:mod:`iscm_ros.suspension`) at N wheel travels evenly
+spaced over [travel-min, travel-max] (default [-travel.rebound,
+travel.bump]).  ``--csv``: one row per sample, SI.  ``--table``: a
+data-logger conversion table, N rows evenly spaced in strut length.
+``--plot``: camber, track change, roll-centre height, motion ratio and strut
+length against wheel travel.  A summary (design values, ranges, mean motion
+ratio) goes to stdout, as JSON with ``--json``.  Bad input exits with status
+2 and one ``iscm-suspension: error: ...`` line on stderr; a missing
+Matplotlib with 1.  ROS-free.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from typing import Any, Callable, Mapping, NoReturn, Optional, Sequence
+
+from iscm_ros.suspension import (CornerConfig, HARDPOINT_NAMES, load_corner_file,
+                                 MacPhersonCorner, STATE_FIELDS, SuspensionError, Travel)
+import numpy as np
+from numpy.typing import NDArray
+
+PROG = 'iscm-suspension'
+CSV_HEADER = ','.join(STATE_FIELDS)
+TABLE_FIELDS = ('strut_length', 'wheel_travel', 'lower_arm_angle', 'camber_angle',
+                'motion_ratio')
+TABLE_HEADER = ','.join(TABLE_FIELDS)
+DEFAULT_SAMPLES = 161
+MAX_SAMPLES = 10_000_000
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+
+Array = NDArray[np.float64]
+States = Mapping[str, Array]
+
+
+class UsageError(Exception):
+    """Bad command-line input or parameter file: one line, exit status 2."""
+
+
+class SweepFailure(Exception):
+    """A runtime failure (missing Matplotlib): exit status 1."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors raise :class:`UsageError` (one line, no usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Raise :class:`UsageError` instead of printing usage and exiting."""
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser of ``iscm-suspension``; its errors raise UsageError."""
+    parser = _Parser(prog=PROG, description='Sweep a MacPherson strut corner over wheel '
+                     'travel: camber, track, roll centre, motion ratio, strut length.')
+    parser.add_argument('--params-file', metavar='FILE', required=True,
+                        help='ROS 2 parameter YAML of macpherson_node (hardpoints.*, '
+                             'travel.*), e.g. config/macpherson.yaml')
+    parser.add_argument('--travel-min', type=float, metavar='M',
+                        help='lowest wheel travel swept [m] (default: -travel.rebound)')
+    parser.add_argument('--travel-max', type=float, metavar='M',
+                        help='highest wheel travel swept [m] (default: travel.bump)')
+    parser.add_argument('--samples', type=int, default=DEFAULT_SAMPLES, metavar='N',
+                        help=f'samples of the sweep and rows of the table, >= 2 '
+                             f'(default: {DEFAULT_SAMPLES})')
+    parser.add_argument('--csv', metavar='PATH', help='write one row per sample (SI)')
+    parser.add_argument('--plot', metavar='PATH', help='write the sweep sheet as PNG')
+    parser.add_argument('--table', metavar='PATH',
+                        help='write the damper-potentiometer conversion table (CSV, evenly '
+                             'spaced in strut length)')
+    parser.add_argument('--json', action='store_true', help='print the summary as JSON (SI)')
+    return parser
+
+
+def sweep_corner(config: CornerConfig, travel_min: Optional[float],
+                 travel_max: Optional[float]) -> tuple[MacPhersonCorner, float, float]:
+    """
+    Return the corner validated over the configured travel and the sweep range, and the range.
+
+    A sweep beyond a configured limit widens the range the corner is checked
+    over; if the corner cannot reach it, the error names the option.
+    """
+    corner = config.corner
+    low = -corner.travel.rebound if travel_min is None else travel_min
+    high = corner.travel.bump if travel_max is None else travel_max
+    for option, value in (('--travel-min', low), ('--travel-max', high)):
+        if not math.isfinite(value):
+            raise UsageError(f'{option} = {value!r} m: must be finite')
+    if not low < high:
+        raise UsageError(f'--travel-min = {low!r} m, --travel-max = {high!r} m: need '
+                         '--travel-min < --travel-max')
+    bump, rebound = max(corner.travel.bump, high), max(corner.travel.rebound, -low)
+    if (bump, rebound) != (corner.travel.bump, corner.travel.rebound):
+        try:
+            corner = MacPhersonCorner(
+                corner.hardpoints, Travel(bump, rebound),
+                bump_label=f'--travel-max = {high!r} m', rebound_label=f'--travel-min = {low!r} m')
+        except SuspensionError as error:
+            raise UsageError(str(error)) from None
+    return corner, low, high
+
+
+def write_rows(path: str, header: str, columns: Sequence[Array]) -> None:
+    """Write a CSV file: ``header``, then one row per sample at full precision."""
+    with open(path, 'w', encoding='utf-8', newline='') as stream:
+        stream.write(header + '\n')
+        for row in zip(*(column.tolist() for column in columns)):
+            stream.write(','.join(repr(float(value)) for value in row) + '\n')
+
+
+def build_summary(config: CornerConfig, corner: MacPhersonCorner, states: States,
+                  travel_min: float, travel_max: float) -> dict[str, Any]:
+    """Design values, the ISCM of the corner, output ranges and the mean motion ratio."""
+    travel = states['wheel_travel']
+    ranges = {}
+    for name in STATE_FIELDS:
+        values = states[name]
+        low, high = int(np.argmin(values)), int(np.argmax(values))
+        ranges[name] = {'min': float(values[low]), 'min_wheel_travel': float(travel[low]),
+                        'max': float(values[high]), 'max_wheel_travel': float(travel[high])}
+    strut = states['strut_length']
+    return {
+        'side': corner.hardpoints.side,
+        'hardpoints': {name: list(getattr(corner.hardpoints, name)) for name in HARDPOINT_NAMES},
+        'travel': {'bump': config.corner.travel.bump, 'rebound': config.corner.travel.rebound},
+        'iscm': {'ground_length': corner.ground_length, 'crank_length': corner.crank_length,
+                 'slider_offset': corner.slider_offset,
+                 'assembly_branch': corner.assembly_branch,
+                 'design_crank_angle': corner.design_crank_angle},
+        'design': corner.state(0.0)._asdict(),
+        'sweep': {'travel_min': travel_min, 'travel_max': travel_max,
+                  'samples': int(travel.size)},
+        'ranges': ranges,
+        # the mean of -dL/dx over the sweep is exactly -(L(max) - L(min)) / (max - min)
+        'mean_motion_ratio': float(-(strut[-1] - strut[0]) / (travel[-1] - travel[0])),
+    }
+
+
+#: How the summary shows each output: unit label and factor from SI.
+DISPLAY = {'wheel_travel': ('mm', 1e3), 'lower_arm_angle': ('deg', math.degrees(1.0)),
+           'strut_length': ('mm', 1e3), 'motion_ratio': ('-', 1.0),
+           'camber_angle': ('deg', math.degrees(1.0)),
+           'camber_gain': ('deg/m', math.degrees(1.0)), 'half_track': ('mm', 1e3),
+           'track_change': ('mm', 1e3), 'instant_center_y': ('mm', 1e3),
+           'instant_center_z': ('mm', 1e3), 'roll_center_height': ('mm', 1e3),
+           'kingpin_inclination': ('deg', math.degrees(1.0)), 'scrub_radius': ('mm', 1e3)}
+
+
+def format_summary(summary: Mapping[str, Any]) -> str:
+    """Render :func:`build_summary` as text (SI and, in parentheses, mm / deg)."""
+    iscm, sweep = summary['iscm'], summary['sweep']
+    lines = [f"{PROG}: {summary['side']} corner, {sweep['samples']} samples over wheel travel "
+             f"{sweep['travel_min']:g} .. {sweep['travel_max']:g} m",
+             f"ISCM: L1 = {iscm['ground_length']:.6g} m, L2 = {iscm['crank_length']:.6g} m, "
+             f"L4 = {iscm['slider_offset']:.6g} m, {iscm['assembly_branch']} branch, "
+             f"theta2 at design = {math.degrees(iscm['design_crank_angle']):.4f} deg",
+             f"{'output':<20} {'design':>24} {'min':>12} {'max':>12}"]
+    for name in STATE_FIELDS:
+        unit, factor = DISPLAY[name]
+        value, extent = summary['design'][name], summary['ranges'][name]
+        lines.append(f'{name:<20} {value:>11.6g} ({factor * value:>9.4f} {unit:<5})'
+                     f" {factor * extent['min']:>12.4f} {factor * extent['max']:>12.4f}")
+    lines.append(f"mean motion ratio    {summary['mean_motion_ratio']:.6g}")
+    return '\n'.join(lines)
+
+
+def _figures() -> Any:
+    try:
+        from iscm_ros.tools import suspension_figures
+    except ImportError as error:
+        raise SweepFailure(f'--plot needs matplotlib ({error})') from None
+    return suspension_figures
+
+
+def _write(action: Callable[[], None], path: str) -> None:
+    try:
+        action()
+    except OSError as error:
+        raise UsageError(f'cannot write {path!r}: {error.strerror or error}') from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run a parsed ``iscm-suspension`` command line; raise UsageError/SweepFailure."""
+    if not 2 <= args.samples <= MAX_SAMPLES:
+        raise UsageError(f'--samples = {args.samples!r}: must be within [2, {MAX_SAMPLES}]')
+    try:
+        config, warnings = load_corner_file(args.params_file)
+    except SuspensionError as error:
+        raise UsageError(str(error)) from None
+    for warning in warnings:
+        print(f'warning: {warning}', file=sys.stderr)
+    corner, low, high = sweep_corner(config, args.travel_min, args.travel_max)
+    travel = np.linspace(low, high, args.samples)
+    states = corner.states_at_wheel_travel(travel)
+    summary = build_summary(config, corner, states, low, high)
+    if args.csv:
+        _write(lambda: write_rows(args.csv, CSV_HEADER, [states[n] for n in STATE_FIELDS]),
+               args.csv)
+    if args.table:
+        lengths = np.linspace(states['strut_length'].min(), states['strut_length'].max(),
+                              args.samples)
+        table = corner.states_at_strut_length(lengths)
+        _write(lambda: write_rows(args.table, TABLE_HEADER, [table[n] for n in TABLE_FIELDS]),
+               args.table)
+    if args.plot:
+        figures = _figures()
+        _write(lambda: figures.plot_sweep_sheet(args.plot, corner, states), args.plot)
+    print(json.dumps(summary, indent=2) if args.json else format_summary(summary))
+    return EXIT_OK
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``iscm-suspension``: 0 ok, 2 bad input, 1 runtime failure."""
+    try:
+        return run(build_parser().parse_args(argv))
+    except UsageError as error:
+        print(f'{PROG}: error: {" ".join(str(error).split())}', file=sys.stderr)
+        return EXIT_USAGE
+    except SweepFailure as error:
+        print(f'{PROG}: error: {" ".join(str(error).split())}', file=sys.stderr)
+        return EXIT_FAILURE
+    except BrokenPipeError:
+        sys.stdout = open(os.devnull, 'w', encoding='utf-8')
+        return EXIT_FAILURE
+
+
+if __name__ == '__main__':
+    sys.exit(main())
