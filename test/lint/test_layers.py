@@ -23,7 +23,7 @@ from helpers import is_ros_module
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-PURE = ('iscm_ros/interface.py', 'iscm_ros/kinematics', 'iscm_ros/parameters')
+PURE = ('iscm_ros/interface.py', 'iscm_ros/kinematics', 'iscm_ros/parameters', 'iscm_ros/drives')
 
 
 def _pure_modules() -> list[Path]:

@@ -1,0 +1,31 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Driven inputs, pure and ROS-free: sine drive, sample gate, rate estimator, timeout, drive.*."""
+
+from iscm_ros.drives.crank_drive import CrankDrive, CrankInput, DriveResult
+from iscm_ros.drives.estimator import Estimate, RateEstimator, smoothing_factor
+from iscm_ros.drives.oscillate import sine_motion, sine_motions
+from iscm_ros.drives.parameters import (drive_joint_role, DRIVE_MODES, drive_parameters,
+                                        ISCM_DRIVE_PARAMETERS, JOINT_ROLES)
+from iscm_ros.drives.sample_gate import Refusal, Sample, SampleGate, Verdict, WarningThrottle
+from iscm_ros.drives.timeout import ERROR_TIMEOUT_FACTOR, input_age, InputAge, Level
+
+__all__ = [
+    'CrankDrive', 'CrankInput', 'DRIVE_MODES', 'drive_joint_role', 'drive_parameters',
+    'DriveResult', 'ERROR_TIMEOUT_FACTOR', 'Estimate', 'input_age', 'InputAge',
+    'ISCM_DRIVE_PARAMETERS', 'JOINT_ROLES', 'Level', 'RateEstimator', 'Refusal', 'Sample',
+    'SampleGate', 'sine_motion', 'sine_motions', 'smoothing_factor', 'Verdict',
+    'WarningThrottle',
+]
