@@ -5,22 +5,69 @@
 # skipped while a stamp matches a hash of requirements/*.txt, and the
 # project's own install is redone only when one of its files changes.
 #
-# Environment: ISCM_PYTHON  interpreter used to create the venv (python3.11)
+# Environment: ISCM_PYTHON  interpreter used to create the venv (default: the
+#                           newest python3.X of requirements/python-versions found)
 #              ISCM_VENV    venv location (default <repo>/.venv)
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${ISCM_VENV:-$ROOT/.venv}"
-PYTHON="${ISCM_PYTHON:-python3.11}"
 
 log() { echo "setup_venv: $*" >&2; }
 
-if ! "$VENV/bin/python" -c 'import sys' >/dev/null 2>&1; then
-    command -v "$PYTHON" >/dev/null 2>&1 || {
-        log "error: $PYTHON not found (set ISCM_PYTHON to a Python 3.11 interpreter)"
+# The Python versions the pinned wheels exist for (one "3.X" a line, oldest first).
+mapfile -t SUPPORTED < <(grep -Eo '^[0-9]+\.[0-9]+' "$ROOT/requirements/python-versions")
+
+# major.minor of interpreter $1, empty when it does not run (e.g. a pyenv shim
+# of a version that is installed but not selected).
+python_version() {
+    "$1" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null || true
+}
+
+is_supported() {
+    local v
+    for v in "${SUPPORTED[@]}"; do [ "$v" = "$1" ] && return 0; done
+    return 1
+}
+
+# The interpreter for a new venv: ISCM_PYTHON, else the newest supported python3.X.
+choose_python() {
+    local i
+    if [ -n "${ISCM_PYTHON:-}" ]; then
+        printf '%s' "$ISCM_PYTHON"
+        return
+    fi
+    for ((i = ${#SUPPORTED[@]} - 1; i >= 0; i--)); do
+        if [ -n "$(python_version "python${SUPPORTED[i]}")" ]; then
+            printf '%s' "python${SUPPORTED[i]}"
+            return
+        fi
+    done
+}
+
+# Keep an existing venv of a supported Python (and of ISCM_PYTHON's, when set).
+venv_version="$(python_version "$VENV/bin/python")"
+if [ -n "${ISCM_PYTHON:-}" ]; then
+    wanted="$(python_version "$ISCM_PYTHON")"
+else
+    wanted="$venv_version"
+fi
+if [ -z "$venv_version" ] || [ "$wanted" != "$venv_version" ] \
+        || ! is_supported "$venv_version"; then
+    PYTHON="$(choose_python)"
+    wanted="$(python_version "${PYTHON:-false}")"
+    if [ -z "$PYTHON" ]; then
+        log "error: no Python ${SUPPORTED[*]} found (python3.X on PATH); install one" \
+            "or set ISCM_PYTHON"
         exit 1
-    }
-    log "creating $VENV with $PYTHON"
+    elif [ -z "$wanted" ]; then
+        log "error: ISCM_PYTHON=$PYTHON does not run; need Python ${SUPPORTED[*]}"
+        exit 1
+    elif ! is_supported "$wanted"; then
+        log "error: $PYTHON is Python $wanted: need Python ${SUPPORTED[*]}"
+        exit 1
+    fi
+    log "creating $VENV with $PYTHON (Python $wanted)"
     rm -rf "$VENV"
     "$PYTHON" -m venv "$VENV"
 fi
