@@ -126,24 +126,12 @@ def _ros_arg_value(value: Any) -> str:
 class Listener:
     """An rclpy node on the test's domain, spun in a background thread."""
 
-    def __init__(self, domain_id: int, name: str = 'iscm_test_listener',
-                 discovery: Optional[dict[str, str]] = None) -> None:
+    def __init__(self, domain_id: int, name: str = 'iscm_test_listener') -> None:
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-        # ``discovery``: environment variables (ROS_DISCOVERY_SERVER, ...) in force while the
-        # middleware creates this listener's participant only, then restored.
-        saved = {key: os.environ.get(key) for key in discovery or {}}
-        os.environ.update(discovery or {})
-        try:
-            self.context = Context()
-            rclpy.init(context=self.context, domain_id=domain_id,
-                       signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-            self.node = rclpy.create_node(name, context=self.context)
-        finally:
-            for key, value in saved.items():
-                if value is None:
-                    os.environ.pop(key, None)
-                else:
-                    os.environ[key] = value
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id,
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(name, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.lock = threading.Lock()

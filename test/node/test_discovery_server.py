@@ -19,21 +19,42 @@ The test starts ``fast-discovery-server`` (shipped with the Fast DDS wheel) on l
 gives both sides ``ROS_DISCOVERY_SERVER`` with ``ROS_AUTOMATIC_DISCOVERY_RANGE=SYSTEM_DEFAULT``
 (the middleware's own configuration: a discovery-server client, no multicast discovery).
 Controls show that the node is reachable through the server and through nothing else.
+Every subscriber runs in a process of its own: Fast DDS reads its discovery configuration
+once per process, so an in-process client would leave the test process a client of a
+server that no longer runs.
 """
 
 import os
 import shutil
 import socket
 import subprocess
+import sys
 import time
 
 import pytest
-from ros_harness import Listener, NodeProcess, random_domain_id
-from sensor_msgs.msg import JointState
+from ros_harness import NodeProcess, random_domain_id, ros_environment
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 SERVER = 'fast-discovery-server'
+#: argv: topic, count, timeout [s]; prints how many JointStates arrived.
+SUBSCRIBER = """
+import sys, time
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+topic, count, timeout = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+rclpy.init()
+node = rclpy.create_node('discovery_test_subscriber')
+received = []
+node.create_subscription(JointState, topic, received.append, 10)
+executor = SingleThreadedExecutor()
+executor.add_node(node)
+deadline = time.monotonic() + timeout
+while len(received) < count and time.monotonic() < deadline:
+    executor.spin_once(timeout_sec=0.05)
+print(len(received))
+"""
 
 
 def _free_udp_port() -> int:
@@ -84,9 +105,16 @@ def _node(domain: int, port: int, namespace: str) -> NodeProcess:
     return node
 
 
-def _received(listener: Listener, topic: str, count: int, timeout: float) -> int:
-    listener.subscribe(topic, JointState)
-    return len(listener.wait_for_messages(topic, count, timeout=timeout))
+def _received(domain: int, topic: str, count: int, timeout: float,
+              discovery: dict[str, str]) -> int:
+    """Run a subscriber in its own process with ``discovery``; return what it received."""
+    env = ros_environment(domain)
+    env.pop('ROS_DISCOVERY_SERVER', None)
+    env.update(discovery)
+    result = subprocess.run([sys.executable, '-c', SUBSCRIBER, topic, str(count), str(timeout)],
+                            env=env, capture_output=True, text=True, timeout=timeout + 60.0)
+    assert result.returncode == 0, result.stderr
+    return int(result.stdout.split()[-1])
 
 
 def test_node_and_subscriber_discover_each_other_through_the_server_only():
@@ -94,16 +122,14 @@ def test_node_and_subscriber_discover_each_other_through_the_server_only():
     namespace = f'/ds_{os.getpid()}'
     topic = f'{namespace}/joint_states'
     with DiscoveryServer(port), _node(domain, port, namespace) as node:
-        # Control first (a process keeps what its participants discovered): a subscriber with
-        # the middleware's multicast discovery and no server, on the same domain, does not
-        # see the node, so what arrives below comes through the server.  (A LOCALHOST-range
+        # Control: a subscriber with the middleware's multicast discovery and no server, on
+        # the same domain, does not see the node, so what arrives below comes through the
+        # server.  (A LOCALHOST-range
         # subscriber would: its static peer 127.0.0.1 reaches the client's unicast
         # locators; see the README, "Across machines".)
-        with Listener(domain, 'multicast_only',
-                      discovery={'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'}) as listener:
-            via_multicast = _received(listener, topic, 1, timeout=3.0)
-        with Listener(domain, 'via_server', discovery=_client_environment(port)) as listener:
-            via_server = _received(listener, topic, 50, timeout=15.0)
+        via_multicast = _received(domain, topic, 1, 3.0,
+                                  {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'})
+        via_server = _received(domain, topic, 50, 15.0, _client_environment(port))
         assert node.stop()[0] == 0, node.stderr
     assert via_server >= 50
     assert via_multicast == 0
@@ -113,7 +139,7 @@ def test_without_a_running_server_nothing_is_discovered():
     domain, port = random_domain_id(), _free_udp_port()
     namespace = f'/ds_off_{os.getpid()}'
     with _node(domain, port, namespace) as node:
-        with Listener(domain, 'no_server', discovery=_client_environment(port)) as listener:
-            received = _received(listener, f'{namespace}/joint_states', 1, timeout=4.0)
+        received = _received(domain, f'{namespace}/joint_states', 1, 4.0,
+                             _client_environment(port))
         assert node.stop()[0] == 0, node.stderr
     assert received == 0
