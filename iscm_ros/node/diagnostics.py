@@ -45,7 +45,11 @@ OK     otherwise
 The coupler margins to its true limits are reported, not judged: L3 reaches
 both limits every revolution (at theta2 = 0 and pi), so a "near a limit"
 warning would fire twice per turn.  Right after a change of publish_rate
-the window mixes the two rates and may WARN for one window.  ROS-free
+the window mixes the two rates and may WARN for one window.
+
+A managed node adds its lifecycle state to the values of :func:`build_status`
+while active, and reports :func:`idle_status` in every other state: OK naming
+the state, ERROR with the reason after a refused configure.  ROS-free
 except for the message types.
 """
 
@@ -66,6 +70,8 @@ ERROR_RATE_FRACTION = 0.50
 COUPLER_LIMIT_TOLERANCE = 1e-9
 #: The window covers at least this many nominal periods.
 MIN_WINDOW_PERIODS = 4
+#: Key of the lifecycle state among a managed node's diagnostic values.
+LIFECYCLE_STATE_KEY = 'lifecycle state'
 #: Default ring capacity: a full 1 s window at the highest publish_rate (10 kHz).
 DEFAULT_CAPACITY = 16384
 
@@ -195,7 +201,8 @@ def _format(value: float, scale: float = 1.0, digits: int = 6) -> str:
 
 
 def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: RateStats,
-                 guarded_samples: int, state: Optional[MechanismState]) -> DiagnosticStatus:
+                 guarded_samples: int, state: Optional[MechanismState],
+                 lifecycle_state: Optional[str] = None) -> DiagnosticStatus:
     """
     Judge the health of the node (thresholds in the module docstring).
 
@@ -214,6 +221,8 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
         inside the window come from ``rate_stats.guarded``.
     state:
         The last published state, or None before the first.
+    lifecycle_state:
+        A managed node's lifecycle state ('active'), None for an unmanaged node.
 
     """
     geometry = config.geometry
@@ -276,7 +285,28 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
         ('slider_offset [m]', repr(geometry.slider_offset)),
         ('assembly_branch', geometry.assembly_branch),
     ]
+    if lifecycle_state is not None:
+        values.append((LIFECYCLE_STATE_KEY, lifecycle_state))
     status.values = [KeyValue(key=key, value=value) for key, value in values]
+    return status
+
+
+def idle_status(name: str, hardware_id: str, lifecycle_state: str,
+                refusal: Optional[str] = None) -> DiagnosticStatus:
+    """
+    Status of a managed node that is not active, so not publishing.
+
+    OK naming ``lifecycle_state``; ERROR when ``refusal`` (why the last configure
+    failed) is given.
+    """
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id)
+    if refusal is not None:
+        status.level = ERROR
+        status.message = f'{lifecycle_state}: configure refused: {refusal}'
+    else:
+        status.level = OK
+        status.message = f'{lifecycle_state}: not publishing'
+    status.values = [KeyValue(key=LIFECYCLE_STATE_KEY, value=lifecycle_state)]
     return status
 
 

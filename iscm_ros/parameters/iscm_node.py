@@ -100,6 +100,9 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
                   unit='Hz', minimum=0.0, maximum=MAX_PUBLISH_RATE),
     ParameterSpec('executor', EXECUTORS[0], 'rclpy executor', read_only=True,
                   choices=EXECUTORS),
+    ParameterSpec('managed', False,
+                  'run as a managed (lifecycle) node: publish only once configured and '
+                  'activated through ~/change_state', read_only=True),
 )
 
 SPECS: dict[str, ParameterSpec] = machinery.index(PARAMETERS)
@@ -121,6 +124,7 @@ class NodeConfig:
     frame_id: str
     marker_rate: float
     executor: str
+    managed: bool
 
     @property
     def marker_divider(self) -> int:
