@@ -67,10 +67,12 @@ setup(
     entry_points={
         'console_scripts': [
             'iscm_node = iscm_ros.node.iscm_node:main',
+            'macpherson_node = iscm_ros.node.macpherson_node:main',
             'iscm-sweep = iscm_ros.tools.sweep:main',
             'iscm-bench = iscm_ros.tools.bench:main',
             'iscm-monitor = iscm_ros.tools.monitor:main',
             'iscm-urdf = iscm_ros.tools.urdf:main',
+            'macpherson-urdf = iscm_ros.tools.macpherson_urdf:main',
             'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
         ],
     },

@@ -26,15 +26,16 @@ with one line naming the parameter.  Doubles follow ROS typing: ``0.0``, not
 from __future__ import annotations
 
 from dataclasses import dataclass
-import difflib
 import math
 from typing import Any, Mapping
 
+from iscm_ros.interface import MACPHERSON_NODE_NAME
 from iscm_ros.parameters import ConfigError, load_parameter_file
+from iscm_ros.parameters.spec import unknown_parameter_warnings
 from iscm_ros.suspension.corner import MacPhersonCorner
 from iscm_ros.suspension.hardpoints import HARDPOINT_NAMES, Hardpoints, SuspensionError, Travel
 
-NODE_NAME = 'macpherson_node'
+NODE_NAME = MACPHERSON_NODE_NAME
 TRAVEL_NAMES = ('travel.bump', 'travel.rebound')
 #: Shaker-rig drive of macpherson_node: wheel_travel = offset + amplitude sin(2 pi f t).
 DRIVE_DEFAULTS = {'drive.offset': 0.0, 'drive.amplitude': 0.02, 'drive.frequency': 1.0}
@@ -133,15 +134,9 @@ def build_corner_config(values: Mapping[str, Any]) -> CornerConfig:
 
 def unknown_corner_parameters(values: Mapping[str, Any]) -> list[str]:
     """Warnings for names under ``hardpoints.``, ``travel.``, ``drive.`` that do not exist."""
-    warnings = []
-    for name in flatten_parameters(values):
-        if name.split('.')[0] not in ('hardpoints', 'travel', 'drive') \
-                or name in CORNER_PARAMETERS:
-            continue
-        close = difflib.get_close_matches(name, CORNER_PARAMETERS, n=1, cutoff=0.6)
-        hint = f"; did you mean '{close[0]}'?" if close else ''
-        warnings.append(f"unknown parameter '{name}' ignored{hint}")
-    return warnings
+    names = [name for name in flatten_parameters(values)
+             if name.split('.')[0] in ('hardpoints', 'travel', 'drive')]
+    return unknown_parameter_warnings(names, CORNER_PARAMETERS)
 
 
 def load_corner_file(path: str, namespace: str = '/') -> tuple[CornerConfig, list[str]]:

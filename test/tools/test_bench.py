@@ -1,3 +1,17 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """
 Smoke test of iscm-bench: one tiny real run, every figure present and finite.
 
@@ -13,7 +27,11 @@ import os
 import subprocess
 import sys
 
+from iscm_ros.interface import JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools import bench
+import pytest
+
+pytestmark = pytest.mark.ros
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 NODE_KEYS = ('achieved_rate_hz', 'achieved_rate_fraction', 'period_dev_p50_ms',
@@ -21,6 +39,8 @@ NODE_KEYS = ('achieved_rate_hz', 'achieved_rate_fraction', 'period_dev_p50_ms',
              'latency_p99_ms')
 KINEMATICS_KEYS = ('scalar_us', 'vectorised_states_per_s', 'numerical_us',
                    'numerical_over_scalar')
+SUSPENSION_KEYS = ('state_us', 'state_at_wheel_travel_us', 'states_per_s', 'solve_state_us',
+                   'solve_states_per_s')
 
 
 def _finite(value):
@@ -35,7 +55,7 @@ def test_bench_json_has_every_figure_finite():
     result = subprocess.run(
         [sys.executable, '-m', 'iscm_ros.tools.bench', '--duration', '1', '--warmup', '0.3',
          '--rates', '200', '--executor', 'events', '--json'],
-        cwd=REPO, env=env, capture_output=True, text=True, timeout=60)
+        cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     report = json.loads(result.stdout)
 
@@ -53,6 +73,17 @@ def test_bench_json_has_every_figure_finite():
         assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
         assert run['samples'] > 0
 
+    suspension = report['suspension']
+    assert all(_finite(suspension['kinematics'][key]) for key in SUSPENSION_KEYS), suspension
+    corner_runs = {(run['node'], run['executor']): run for run in suspension['nodes']}
+    assert set(corner_runs) == {('baseline', None), ('macpherson_node', 'events')}
+    for run in corner_runs.values():
+        assert 'error' not in run, run
+        assert all(_finite(run[key]) for key in NODE_KEYS), run
+        assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
+    assert set(corner_runs['macpherson_node', 'events']['topic_rates_hz']) == {
+        JOINT_STATES_TOPIC, *MACPHERSON_FLOAT_TOPICS}
+
     rows = report['rows']
     node_rows = [row for row in rows if row['subject'] == 'iscm_node (events)']
     assert {row['key'] for row in node_rows} == {
@@ -66,7 +97,13 @@ def test_bench_json_has_every_figure_finite():
     # Kinematics targets are reported; 200 Hz has no node targets.
     assert [row['pass'] is not None for row in rows if row['section'] == 'kinematics'] \
         == [True, True, False, True]
-    assert all(row['pass'] is None for row in rows if row['section'] != 'kinematics')
+    assert [row['pass'] is not None for row in rows if row['section'] == 'suspension'] \
+        == [True, True, True, False, False]
+    assert [_finite(row['ratio']) for row in rows if row['section'] == 'suspension'] \
+        == [True, True, True, False, False]
+    assert any(row['subject'] == 'macpherson_node (events)' for row in rows)
+    assert all(row['pass'] is None for row in rows
+               if row['section'] not in ('kinematics', 'suspension'))
 
 
 def test_bench_table_lists_every_figure():

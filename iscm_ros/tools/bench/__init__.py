@@ -26,9 +26,12 @@ One run measures
    publish_rate:=...``), once per executor and publish rate, each run on its
    own random ``ROS_DOMAIN_ID`` with localhost-only discovery;
 3. the straightforward baseline node of :mod:`iscm_ros.tools.bench_baseline`,
-   measured the same way, so every node figure also reads as a ratio.
+   measured the same way, so every node figure also reads as a ratio;
+4. the MacPherson corner (:mod:`.suspension`): its scalar and NumPy kinematics against
+   the closed form of its ISCM, and macpherson_node (``config/macpherson.yaml``) run like
+   iscm_node, next to the baseline, on joint_states and its ten Float64 topics.
 
-A node run: this process subscribes to all seven topics (its own rclpy
+A node run: this process subscribes to all the node's state topics (its own rclpy
 context, an EventsExecutor thread, raw subscriptions: the CDR bytes are not
 deserialised, the JointState stamp is read from its fixed offset), waits for
 every topic to deliver, lets a warm-up pass, then records for ``--duration``
@@ -48,7 +51,8 @@ Targets are printed as PASS/FAIL; they never change the exit status unless
 
 One module per concern: :mod:`.files` (what to run, which parameter file),
 :mod:`.kinematics` (timing the maths), :mod:`.cpu` (/proc), :mod:`.recorder` (the DDS
-subscriber), :mod:`.node_run` (one node process measured), :mod:`.sections` (each part of
+subscriber), :mod:`.node_run` (one node process measured), :mod:`.suspension` (the
+MacPherson section), :mod:`.sections` (each part of
 the report and its rows: add a :class:`~.sections.Section` to plug in another),
 :mod:`.targets` (figures, ratios, PASS/FAIL), :mod:`.table` (the text table) and
 :mod:`.cli` (options, the run, the exit status).

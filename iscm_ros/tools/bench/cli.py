@@ -61,7 +61,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--executor', choices=EXECUTORS + ('both',), default='both',
                         help='executor(s) of iscm_node, one row each (default both)')
     parser.add_argument('--params-file', default=None,
-                        help='parameter file given to both nodes (default config/iscm.yaml)')
+                        help='parameter file of iscm_node and the baseline (default '
+                             'config/iscm.yaml; macpherson_node reads config/macpherson.yaml)')
     parser.add_argument('--json', action='store_true', help='print JSON instead of the table')
     parser.add_argument('--strict', action='store_true',
                         help='exit with status 2 when a target fails')
@@ -83,7 +84,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    """Entry point of ``iscm-bench``."""
+    """Entry point of ``iscm-bench``; ``--soak SECONDS`` runs the long-run memory soak."""
+    argv = sys.argv[1:] if argv is None else argv
+    if any(arg == '--soak' or arg.startswith('--soak=') for arg in argv):
+        from iscm_ros.tools import soak
+        return soak.main(argv)
     args = build_parser().parse_args(argv)
     report = run(args)
     if args.json:

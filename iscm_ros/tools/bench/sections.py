@@ -27,6 +27,7 @@ from typing import Any, Callable, NamedTuple
 
 from iscm_ros.tools.bench.kinematics import bench_kinematics
 from iscm_ros.tools.bench.node_run import measure_nodes
+from iscm_ros.tools.bench.suspension import measure_suspension, suspension_errors, suspension_rows
 from iscm_ros.tools.bench.targets import kinematics_rows, node_errors, node_rows, Row
 
 
@@ -50,6 +51,7 @@ class Section(NamedTuple):
 SECTIONS = (
     Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows),
     Section('nodes', measure_nodes, node_rows, node_errors),
+    Section('suspension', measure_suspension, suspension_rows, suspension_errors),
 )
 
 

@@ -1,0 +1,43 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Launch the front axle: macpherson_node in front_left and front_right, from one file."""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+#: The namespaces, one per corner; config/front_axle.yaml has a section for each.
+CORNERS = ('front_left', 'front_right')
+
+
+def generate_launch_description():
+    default_params = os.path.join(
+        get_package_share_directory('iscm_ros'), 'config', 'front_axle.yaml')
+    params_file = LaunchConfiguration('params_file')
+    use_sim_time = LaunchConfiguration('use_sim_time')
+    return LaunchDescription(
+        [DeclareLaunchArgument('params_file', default_value=default_params,
+                               description='one parameter file with a section per corner '
+                                           '(the right one mirrored: y -> -y)'),
+         DeclareLaunchArgument('use_sim_time', default_value='false',
+                               description='follow /clock instead of the wall clock')]
+        + [Node(package='iscm_ros', executable='macpherson_node', name='macpherson_node',
+                namespace=corner, parameters=[params_file, {'use_sim_time': use_sim_time}],
+                output='screen')
+           for corner in CORNERS])
