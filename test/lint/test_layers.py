@@ -23,7 +23,8 @@ from helpers import is_ros_module
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
-PURE = ('iscm_ros/interface.py', 'iscm_ros/kinematics', 'iscm_ros/parameters', 'iscm_ros/drives')
+PURE = ('iscm_ros/interface.py', 'iscm_ros/kinematics', 'iscm_ros/suspension', 'iscm_ros/drives',
+        'iscm_ros/parameters')
 
 
 def _pure_modules() -> list[Path]:
