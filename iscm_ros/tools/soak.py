@@ -48,7 +48,6 @@ import json
 import math
 import os
 import signal
-import struct
 import subprocess
 import sys
 import tempfile
@@ -58,6 +57,9 @@ import tracemalloc
 from typing import Any, Optional, Sequence
 
 from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, MAX_PUBLISH_RATE, STATE_TOPICS
+from iscm_ros.tools.bench.cpu import process_cpu_seconds
+from iscm_ros.tools.bench.node_run import stop_process
+from iscm_ros.tools.bench.recorder import check_stamp_offset, stamp_of
 from iscm_ros.tools.ros_env import find_node_executable, isolated_environment, random_domain_id
 import numpy as np
 
@@ -66,9 +68,6 @@ HEAP_REPORT_ENV = 'ISCM_SOAK_HEAP_REPORT'
 HEAP_PERIOD_ENV = 'ISCM_SOAK_HEAP_PERIOD'
 #: Signal asking the traced node for a tracemalloc snapshot (the first: the reference).
 SNAPSHOT_SIGNAL = signal.SIGUSR1
-#: CDR: 4-byte encapsulation header, then header.stamp (int32 sec, uint32 nanosec).
-_STAMP = struct.Struct('<iI')
-_STAMP_OFFSET = 4
 #: Most samples a slope is estimated from (Theil-Sen costs O(n^2)).
 _SLOPE_POINTS = 600
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -167,8 +166,7 @@ class StreamCounter:
         period_ns = 1e9 / rate_hz
 
         def joint_state(data: bytes) -> None:
-            sec, nanosec = _STAMP.unpack_from(data, _STAMP_OFFSET)
-            stamp = sec * 1_000_000_000 + nanosec
+            stamp = stamp_of(data)
             if self._last_stamp_ns is None:
                 self.first_joint_state = data
             else:
@@ -205,23 +203,6 @@ class StreamCounter:
         self.executor.shutdown()
         self.node.destroy_node()
         self._rclpy.try_shutdown(context=self.context)
-
-
-def check_stamp_offset(data: bytes) -> None:
-    """Raise unless the stamp at the fixed CDR offset agrees with a full deserialisation."""
-    from rclpy.serialization import deserialize_message
-    from sensor_msgs.msg import JointState
-
-    stamp = deserialize_message(data, JointState).header.stamp
-    if (stamp.sec, stamp.nanosec) != _STAMP.unpack_from(data, _STAMP_OFFSET):
-        raise RuntimeError('JointState stamp is not at the expected CDR offset')
-
-
-def cpu_seconds(pid: int) -> float:
-    """Return utime + stime of process ``pid`` (all its threads) [s]."""
-    with open(f'/proc/{pid}/stat', encoding='ascii') as stream:
-        fields = stream.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def rss_kib(pid: int) -> int:
@@ -355,16 +336,6 @@ def _sleep_until(deadline: float, process: subprocess.Popen) -> None:
         time.sleep(min(left, 0.2))
 
 
-def _stop(process: subprocess.Popen) -> None:
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-    try:
-        process.wait(timeout=10.0)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        process.wait()
-
-
 def _wait_for_file(path: str, process: subprocess.Popen, timeout: float) -> None:
     deadline = time.monotonic() + timeout
     while not os.path.exists(path):
@@ -431,7 +402,7 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
             _wait_for_file(report_path + '.reference', process, timeout=120.0)
         counter.restart()
         start = time.monotonic()
-        cpu_start = cpu_seconds(process.pid)
+        cpu_start = process_cpu_seconds(process.pid)
         for k in range(int(math.floor(seconds / sample_period)) + 1):
             _sleep_until(start + k * sample_period, process)
             traced = heap.poll() if heap is not None else None
@@ -439,7 +410,7 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
                 time.monotonic() - start, rss_kib(process.pid),
                 traced[0] if traced else None, traced[1] if traced else None,
                 counter.counts[0], counter.missed_ticks,
-                cpu_seconds(process.pid) - cpu_start))
+                process_cpu_seconds(process.pid) - cpu_start))
         result.topic_messages = dict(zip(STATE_TOPICS, counter.counts))
         if top_frames:
             process.send_signal(SNAPSHOT_SIGNAL)
@@ -451,7 +422,7 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
     finally:
         counter.close()
         if process is not None:
-            _stop(process)
+            stop_process(process)
         log.seek(0)
         result.stderr_tail = log.read()[-2000:]
         log.close()
