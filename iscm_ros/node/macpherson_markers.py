@@ -64,10 +64,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple, Protocol, Union
 
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
+from iscm_ros.node.marker_parts import delete_all, new_marker, set_stamp, Stamp
 from iscm_ros.suspension import CornerPoints, MacPhersonCorner
-from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 NAMESPACE = 'macpherson'
@@ -106,7 +105,6 @@ COLOURS = {
     'roll_center': (0.60, 0.10, 0.80, 0.9),
 }
 
-Stamp = Union[Time, int]
 YZ = tuple[float, float]
 
 
@@ -196,17 +194,7 @@ def _size(corner: MacPhersonCorner) -> float:
 
 
 def _marker(marker_id: int, kind: int, frame_id: str, colour: str, points: int = 0) -> Marker:
-    rgba = COLOURS[colour]
-    marker = Marker()
-    marker.header.frame_id = frame_id
-    marker.ns = NAMESPACE
-    marker.id = marker_id
-    marker.type = kind
-    marker.action = Marker.ADD
-    marker.pose.orientation.w = 1.0
-    marker.color = ColorRGBA(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
-    marker.points = [Point() for _ in range(points)]
-    return marker
+    return new_marker(NAMESPACE, marker_id, kind, frame_id, COLOURS[colour], points)
 
 
 def _set(point: Point, yz: YZ) -> None:
@@ -219,21 +207,9 @@ def _set_segment(marker: Marker, segment: tuple[YZ, YZ]) -> None:
     _set(marker.points[1], segment[1])
 
 
-def _set_stamp(marker: Marker, stamp: Stamp) -> None:
-    if isinstance(stamp, int):
-        marker.header.stamp.sec, marker.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-    else:
-        marker.header.stamp.sec = stamp.sec
-        marker.header.stamp.nanosec = stamp.nanosec
-
-
 def delete_all_markers(frame_id: str = 'base_link') -> MarkerArray:
     """Build an array that deletes every marker of :data:`NAMESPACE` (e.g. at shutdown)."""
-    marker = Marker()
-    marker.header.frame_id = frame_id
-    marker.ns = NAMESPACE
-    marker.action = Marker.DELETEALL
-    return MarkerArray(markers=[marker])
+    return delete_all(NAMESPACE, frame_id)
 
 
 class MacPhersonMarkers:
@@ -338,5 +314,5 @@ class MacPhersonMarkers:
             marker.pose.position.y, marker.pose.position.z = box.nearest(centre)
             marker.color.a = COLOURS[colour][3] if box.contains(centre) else 0.0
         for marker in self.dynamic:
-            _set_stamp(marker, stamp_ns)
+            set_stamp(marker, stamp_ns)
         return self.complete

@@ -44,12 +44,11 @@ from __future__ import annotations
 
 from typing import NamedTuple, Sequence, Union
 
-from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point
 from iscm_ros.interface import COLOURS
 from iscm_ros.kinematics import Geometry, MechanismState
 from iscm_ros.kinematics.points import mechanism_points
-from std_msgs.msg import ColorRGBA
+from iscm_ros.node.marker_parts import delete_all, new_marker, set_stamp, Stamp
 from visualization_msgs.msg import Marker, MarkerArray
 
 NAMESPACE = 'iscm'
@@ -64,8 +63,6 @@ JOINT_B_ID = 14
 LABEL_ID = 15
 STATIC_IDS = (GROUND_ID, PIVOT_O_ID, PIVOT_C_ID)
 DYNAMIC_IDS = (CRANK_ID, SLIDER_ARM_ID, COUPLER_ID, JOINT_A_ID, JOINT_B_ID, LABEL_ID)
-
-Stamp = Union[Time, int]
 
 
 class _Sizes(NamedTuple):
@@ -84,29 +81,12 @@ def _sizes(geometry: Geometry) -> _Sizes:
 
 def _marker(marker_id: int, kind: int, frame_id: str, rgba: tuple[float, ...],
             points: int = 0) -> Marker:
-    marker = Marker()
-    marker.header.frame_id = frame_id
-    marker.ns = NAMESPACE
-    marker.id = marker_id
-    marker.type = kind
-    marker.action = Marker.ADD
-    marker.pose.orientation.w = 1.0
-    marker.color = ColorRGBA(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3])
-    marker.points = [Point() for _ in range(points)]
-    return marker
+    return new_marker(NAMESPACE, marker_id, kind, frame_id, rgba, points)
 
 
 def _set_point(point: Point, xy: tuple[float, float], z: float = 0.0) -> None:
     point.x, point.y = xy
     point.z = z
-
-
-def _set_stamp(marker: Marker, stamp: Stamp) -> None:
-    if isinstance(stamp, int):
-        marker.header.stamp.sec, marker.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-    else:
-        marker.header.stamp.sec = stamp.sec
-        marker.header.stamp.nanosec = stamp.nanosec
 
 
 def build_static_markers(geometry: Geometry, frame_id: str = 'base_link') -> MarkerArray:
@@ -184,16 +164,12 @@ def update_dynamic_markers(markers: Union[MarkerArray, Sequence[Marker]], geomet
     label.pose.position.z = 2.0 * label.scale.z
     label.text = f'L3 = {state.coupler_length * 1e3:.3f} mm'
     for marker in (crank, slider, coupler, joint_a, joint_b, label):
-        _set_stamp(marker, stamp)
+        set_stamp(marker, stamp)
 
 
 def delete_all_markers(frame_id: str = 'base_link') -> MarkerArray:
     """Build an array that deletes every marker of :data:`NAMESPACE` (e.g. at shutdown)."""
-    marker = Marker()
-    marker.header.frame_id = frame_id
-    marker.ns = NAMESPACE
-    marker.action = Marker.DELETEALL
-    return MarkerArray(markers=[marker])
+    return delete_all(NAMESPACE, frame_id)
 
 
 class MechanismMarkers:
