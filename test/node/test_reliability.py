@@ -545,7 +545,42 @@ def test_publish_rate_change_retimes_the_running_timer(domain):
     new = stamped_between(messages, answered + 200_000_000, answered + 1_400_000_000)
     assert measured_rate(old) == pytest.approx(100.0, rel=0.03)
     assert measured_rate(new) == pytest.approx(250.0, rel=0.03)
-    assert_no_gap(messages, 100.0)
+    # No gap at the change: test_sim_publish_rate_change_retimes_without_a_gap proves it on
+    # a stepped clock (a wall-clock gap bound here measured the host's scheduling, not us).
+    assert all(stamp_ns(b) > stamp_ns(a) for a, b in zip(messages, messages[1:]))
+    assert_matches_kinematics(messages)
+
+
+def test_sim_publish_rate_change_retimes_without_a_gap(domain):
+    """On a stepped /clock, every period of the new rate yields exactly one sample."""
+    namespace = f'/simrate{domain}'
+    node_name = f'{namespace}/iscm_node'
+    topic = f'{namespace}/joint_states'
+    old_period, new_period = 10_000_000, 4_000_000  # 100 Hz, then 250 Hz
+    with Listener(domain) as listener, NodeProcess(
+            domain, namespace=namespace, parameters={'use_sim_time': True}) as node:
+        listener.subscribe(topic, JointState)
+        clock = SimClock(listener, topic)
+        now = 2000 * 1_000_000_000
+        clock.start(now)
+        sent = [now]
+        for _ in range(10):
+            now += old_period
+            sent.append(now)
+            assert clock.step(now)
+        (result,) = set_parameters(listener, node_name, {'publish_rate': 250.0})
+        assert result.successful, result.reason
+        # 4 ms steps: a timer still at 10 ms would skip one step in two or three.
+        for _ in range(25):
+            now += new_period
+            sent.append(now)
+            assert clock.step(now), f'no sample at the new period, {(now - sent[11]) * 1e-6} ms'
+        listener.wait_for(lambda: False, 0.2)
+        messages = listener.received(topic)
+        status, _ = node.stop()
+    check_valid(messages)
+    assert status == 0
+    assert [stamp_ns(m) for m in messages] == sent  # one sample per period, none extra
     assert_matches_kinematics(messages)
 
 
