@@ -63,16 +63,15 @@ YAML of macpherson_node; its defaults without one).
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
-from typing import Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence
 import xml.etree.ElementTree as ElementTree
 
 from iscm_ros.interface import MACPHERSON_JOINT_NAMES, MACPHERSON_NODE_NAME
-from iscm_ros.parameters import ConfigError, load_parameter_file
 from iscm_ros.parameters.macpherson_node import build_config
 from iscm_ros.suspension import MacPhersonCorner
+from iscm_ros.tools.urdf_cli import urdf_main
 import numpy as np
 
 #: Link and fixed-joint names (the moving joints are named by the caller).
@@ -274,51 +273,18 @@ def build_urdf(corner: MacPhersonCorner,
             + ElementTree.tostring(robot, encoding='unicode') + '\n')
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog='macpherson-urdf',
-        description='Print the URDF of the MacPherson corner of a parameter file (the YAML '
-                    'of macpherson_node; its defaults without one).')
-    parser.add_argument('--params-file', metavar='FILE',
-                        help='ROS 2 parameter file, as given to macpherson_node')
-    parser.add_argument('--namespace', default='/', metavar='NS',
-                        help='namespace of the node whose section of the file applies '
-                             '(default: /)')
-    parser.add_argument('--name', default='macpherson',
-                        help='robot name (default: macpherson)')
-    parser.add_argument('--output', '-o', metavar='PATH',
-                        help='write the URDF to PATH instead of stdout')
-    return parser
+def _build(values: Mapping[str, Any], name: str) -> str:
+    config = build_config(values)
+    return build_urdf(config.corner, config.joint_names, name, config.frame_id)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """
-    Run ``macpherson-urdf``.
-
-    Returns 0 on success and 2, after one line on stderr, for a bad
-    parameter file or an unwritable output.
-    """
-    args = _parser().parse_args(argv)
-    try:
-        values = {}
-        if args.params_file is not None:
-            namespace = '/' + args.namespace.strip('/')
-            values = load_parameter_file(args.params_file, MACPHERSON_NODE_NAME, namespace)
-        config = build_config(values)
-        text = build_urdf(config.corner, config.joint_names, args.name, config.frame_id)
-        if args.output is None:
-            sys.stdout.write(text)
-        else:
-            with open(args.output, 'w', encoding='utf-8') as stream:
-                stream.write(text)
-    except ConfigError as error:
-        print(f'macpherson-urdf: error: {" ".join(str(error).split())}', file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f'macpherson-urdf: error: cannot write {args.output!r}: {error.strerror}',
-              file=sys.stderr)
-        return 2
-    return 0
+    """Run ``macpherson-urdf`` (see :func:`~iscm_ros.tools.urdf_cli.urdf_main`)."""
+    return urdf_main(
+        'macpherson-urdf',
+        'Print the URDF of the MacPherson corner of a parameter file (the YAML '
+        'of macpherson_node; its defaults without one).',
+        MACPHERSON_NODE_NAME, 'macpherson', _build, argv)
 
 
 if __name__ == '__main__':

@@ -44,15 +44,15 @@ same YAML as the node's).
 
 from __future__ import annotations
 
-import argparse
 import math
 import sys
-from typing import Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence
 import xml.etree.ElementTree as ElementTree
 
 from iscm_ros.interface import COLOURS, DEFAULT_JOINT_NAMES, NODE_NAME
 from iscm_ros.kinematics import Geometry
-from iscm_ros.parameters import build_config, ConfigError, load_parameter_file, MAX_CRANK_VELOCITY
+from iscm_ros.parameters import build_config, MAX_CRANK_VELOCITY
+from iscm_ros.tools.urdf_cli import urdf_main
 
 #: Link and fixed-joint names of the model (the moving joints are named by the caller).
 BASE_LINK = 'base_link'
@@ -275,50 +275,18 @@ def build_urdf(geometry: Geometry,
             + ElementTree.tostring(robot, encoding='unicode') + '\n')
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog='iscm-urdf',
-        description='Print the URDF of the ISCM for the geometry of a parameter file '
-                    '(the YAML of iscm_node; defaults without one).')
-    parser.add_argument('--params-file', metavar='FILE',
-                        help='ROS 2 parameter file, as given to iscm_node')
-    parser.add_argument('--namespace', default='/', metavar='NS',
-                        help='namespace of the node whose section of the file applies '
-                             '(default: /)')
-    parser.add_argument('--name', default='iscm', help='robot name (default: iscm)')
-    parser.add_argument('--output', '-o', metavar='PATH',
-                        help='write the URDF to PATH instead of stdout')
-    return parser
+def _build(values: Mapping[str, Any], name: str) -> str:
+    config = build_config(values)
+    return build_urdf(config.geometry, config.joint_names, name, config.frame_id)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """
-    Run ``iscm-urdf``.
-
-    Returns 0 on success and 2, after one line on stderr, for a bad
-    parameter file or an unwritable output.
-    """
-    args = _parser().parse_args(argv)
-    try:
-        values = {}
-        if args.params_file is not None:
-            namespace = '/' + args.namespace.strip('/')
-            values = load_parameter_file(args.params_file, NODE_NAME, namespace)
-        config = build_config(values)
-        text = build_urdf(config.geometry, config.joint_names, args.name, config.frame_id)
-        if args.output is None:
-            sys.stdout.write(text)
-        else:
-            with open(args.output, 'w', encoding='utf-8') as stream:
-                stream.write(text)
-    except ConfigError as error:
-        print(f'iscm-urdf: error: {" ".join(str(error).split())}', file=sys.stderr)
-        return 2
-    except OSError as error:
-        print(f'iscm-urdf: error: cannot write {args.output!r}: {error.strerror}',
-              file=sys.stderr)
-        return 2
-    return 0
+    """Run ``iscm-urdf`` (see :func:`~iscm_ros.tools.urdf_cli.urdf_main`)."""
+    return urdf_main(
+        'iscm-urdf',
+        'Print the URDF of the ISCM for the geometry of a parameter file '
+        '(the YAML of iscm_node; defaults without one).',
+        NODE_NAME, 'iscm', _build, argv)
 
 
 if __name__ == '__main__':
