@@ -38,12 +38,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-from typing import Any, Callable, Mapping, NoReturn, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence
 
 from iscm_ros.suspension import (CornerConfig, HARDPOINT_NAMES, load_corner_file,
                                  MacPhersonCorner, STATE_FIELDS, SuspensionError, Travel)
+from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
+                                write_csv_rows, write_output)
 import numpy as np
 from numpy.typing import NDArray
 
@@ -54,34 +55,15 @@ TABLE_FIELDS = ('strut_length', 'wheel_travel', 'lower_arm_angle', 'camber_angle
 TABLE_HEADER = ','.join(TABLE_FIELDS)
 DEFAULT_SAMPLES = 161
 MAX_SAMPLES = 10_000_000
-EXIT_OK = 0
-EXIT_FAILURE = 1
-EXIT_USAGE = 2
 
 Array = NDArray[np.float64]
 States = Mapping[str, Array]
 
 
-class UsageError(Exception):
-    """Bad command-line input or parameter file: one line, exit status 2."""
-
-
-class SweepFailure(Exception):
-    """A runtime failure (missing Matplotlib): exit status 1."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors raise :class:`UsageError` (one line, no usage)."""
-
-    def error(self, message: str) -> NoReturn:
-        """Raise :class:`UsageError` instead of printing usage and exiting."""
-        raise UsageError(message)
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser of ``iscm-suspension``; its errors raise UsageError."""
-    parser = _Parser(prog=PROG, description='Sweep a MacPherson strut corner over wheel '
-                     'travel: camber, track, roll centre, motion ratio, strut length.')
+    parser = OneLineParser(prog=PROG, description='Sweep a MacPherson strut corner over '
+                           'wheel travel: camber, track, roll centre, motion ratio, strut length.')
     parser.add_argument('--params-file', metavar='FILE', required=True,
                         help='ROS 2 parameter YAML of macpherson_node (hardpoints.*, '
                              'travel.*), e.g. config/macpherson.yaml')
@@ -127,14 +109,6 @@ def sweep_corner(config: CornerConfig, travel_min: Optional[float],
         except SuspensionError as error:
             raise UsageError(str(error)) from None
     return corner, low, high
-
-
-def write_rows(path: str, header: str, columns: Sequence[Array]) -> None:
-    """Write a CSV file: ``header``, then one row per sample at full precision."""
-    with open(path, 'w', encoding='utf-8', newline='') as stream:
-        stream.write(header + '\n')
-        for row in zip(*(column.tolist() for column in columns)):
-            stream.write(','.join(repr(float(value)) for value in row) + '\n')
 
 
 def build_summary(config: CornerConfig, corner: MacPhersonCorner, states: States,
@@ -197,19 +171,12 @@ def _figures() -> Any:
     try:
         from iscm_ros.tools import suspension_figures
     except ImportError as error:
-        raise SweepFailure(f'--plot needs matplotlib ({error})') from None
+        raise ToolFailure(f'--plot needs matplotlib ({error})') from None
     return suspension_figures
 
 
-def _write(action: Callable[[], None], path: str) -> None:
-    try:
-        action()
-    except OSError as error:
-        raise UsageError(f'cannot write {path!r}: {error.strerror or error}') from None
-
-
 def run(args: argparse.Namespace) -> int:
-    """Run a parsed ``iscm-suspension`` command line; raise UsageError/SweepFailure."""
+    """Run a parsed ``iscm-suspension`` command line; raise UsageError/ToolFailure."""
     if not 2 <= args.samples <= MAX_SAMPLES:
         raise UsageError(f'--samples = {args.samples!r}: must be within [2, {MAX_SAMPLES}]')
     try:
@@ -223,34 +190,24 @@ def run(args: argparse.Namespace) -> int:
     states = corner.states_at_wheel_travel(travel)
     summary = build_summary(config, corner, states, low, high)
     if args.csv:
-        _write(lambda: write_rows(args.csv, CSV_HEADER, [states[n] for n in STATE_FIELDS]),
-               args.csv)
+        columns = [states[name] for name in STATE_FIELDS]
+        write_output(lambda: write_csv_rows(args.csv, CSV_HEADER, columns), args.csv)
     if args.table:
         lengths = np.linspace(states['strut_length'].min(), states['strut_length'].max(),
                               args.samples)
         table = corner.states_at_strut_length(lengths)
-        _write(lambda: write_rows(args.table, TABLE_HEADER, [table[n] for n in TABLE_FIELDS]),
-               args.table)
+        rows = [table[name] for name in TABLE_FIELDS]
+        write_output(lambda: write_csv_rows(args.table, TABLE_HEADER, rows), args.table)
     if args.plot:
         figures = _figures()
-        _write(lambda: figures.plot_sweep_sheet(args.plot, corner, states), args.plot)
+        write_output(lambda: figures.plot_sweep_sheet(args.plot, corner, states), args.plot)
     print(json.dumps(summary, indent=2) if args.json else format_summary(summary))
     return EXIT_OK
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``iscm-suspension``: 0 ok, 2 bad input, 1 runtime failure."""
-    try:
-        return run(build_parser().parse_args(argv))
-    except UsageError as error:
-        print(f'{PROG}: error: {" ".join(str(error).split())}', file=sys.stderr)
-        return EXIT_USAGE
-    except SweepFailure as error:
-        print(f'{PROG}: error: {" ".join(str(error).split())}', file=sys.stderr)
-        return EXIT_FAILURE
-    except BrokenPipeError:
-        sys.stdout = open(os.devnull, 'w', encoding='utf-8')
-        return EXIT_FAILURE
+    return run_command(PROG, build_parser(), run, argv)
 
 
 if __name__ == '__main__':

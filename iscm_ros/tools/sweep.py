@@ -38,14 +38,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-from typing import Any, Callable, Mapping, NoReturn, Optional, Sequence
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 from iscm_ros import parameters
 from iscm_ros.interface import UNITS
 from iscm_ros.kinematics import (crank_motion, Extreme, Geometry, limit_positions, solve_states,
                                  STATE_FIELDS)
+from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
+                                write_csv_rows, write_output)
 import numpy as np
 from numpy.typing import NDArray
 
@@ -55,30 +56,11 @@ CSV_FIELDS = ('time',) + STATE_FIELDS
 CSV_HEADER = ','.join(CSV_FIELDS)
 MAX_SAMPLES = 10_000_000
 ANIMATION_FRAMES = 48
-EXIT_OK = 0
-EXIT_FAILURE = 1
-EXIT_USAGE = 2
 
 Array = NDArray[np.float64]
 States = Mapping[str, Array]
 
 OUTPUT_FIELDS = STATE_FIELDS[3:]
-
-
-class UsageError(Exception):
-    """Bad command-line input: reported on one line, exit status 2."""
-
-
-class SweepFailure(Exception):
-    """A runtime failure (solver, missing dependency): exit status 1."""
-
-
-class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors raise :class:`UsageError` (one line, no usage)."""
-
-    def error(self, message: str) -> NoReturn:
-        """Raise :class:`UsageError` instead of printing usage and exiting."""
-        raise UsageError(message)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -91,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
         The parser; its errors raise :class:`UsageError`.
 
     """
-    parser = _Parser(
+    parser = OneLineParser(
         prog=PROG,
         description='Sample the inverted slider-crank mechanism over time and write '
                     'CSV, plots (Silva et al. 2013, Figs. 7-10) and an animation.')
@@ -228,7 +210,7 @@ def solve(geometry: Geometry, theta2: Array, omega2: Array, alpha2: Array,
 
     Raises
     ------
-    SweepFailure
+    ToolFailure
         If the numerical solver fails.
 
     """
@@ -239,7 +221,7 @@ def solve(geometry: Geometry, theta2: Array, omega2: Array, alpha2: Array,
     try:
         states = _numerical_solver()(geometry, theta2, omega2, alpha2)
     except (RuntimeError, ValueError, np.linalg.LinAlgError) as error:
-        raise SweepFailure(f'numerical solver failed: {error}') from None
+        raise ToolFailure(f'numerical solver failed: {error}') from None
     return {name: np.asarray(states[name], dtype=np.float64) for name in STATE_FIELDS}
 
 
@@ -257,11 +239,7 @@ def write_csv(path: str, times: Array, states: States) -> None:
         State arrays keyed by :data:`iscm_ros.kinematics.STATE_FIELDS` (SI).
 
     """
-    columns = [times] + [states[name] for name in STATE_FIELDS]
-    with open(path, 'w', encoding='utf-8', newline='') as stream:
-        stream.write(CSV_HEADER + '\n')
-        for row in zip(*(column.tolist() for column in columns)):
-            stream.write(','.join(repr(float(value)) for value in row) + '\n')
+    write_csv_rows(path, CSV_HEADER, [times] + [states[name] for name in STATE_FIELDS])
 
 
 def _extreme(extreme: Optional[Extreme]) -> Optional[dict[str, float]]:
@@ -399,8 +377,8 @@ def _figures() -> Any:
     try:
         from iscm_ros.tools import figures
     except ImportError as error:
-        raise SweepFailure(f'--plot and --animate need matplotlib and pillow ({error})'
-                           ) from None
+        raise ToolFailure(f'--plot and --animate need matplotlib and pillow ({error})'
+                          ) from None
     return figures
 
 
@@ -453,15 +431,6 @@ def save_plot(path: str, config: parameters.NodeConfig, times: Array,
                        reference_lines=_references(summary), title=title)
 
 
-def _write(action: Callable[[], None], path: str) -> None:
-    """Run an output-writing action; an OSError becomes a :class:`UsageError`."""
-    try:
-        action()
-    except OSError as error:
-        reason = error.strerror or str(error)
-        raise UsageError(f'cannot write {path!r}: {reason}') from None
-
-
 def run(args: argparse.Namespace) -> int:
     """
     Run a parsed ``iscm-sweep`` command line.
@@ -478,7 +447,7 @@ def run(args: argparse.Namespace) -> int:
 
     Raises
     ------
-    UsageError, SweepFailure
+    UsageError, ToolFailure
         On bad input or a runtime failure.
 
     """
@@ -490,12 +459,12 @@ def run(args: argparse.Namespace) -> int:
     states = solve(config.geometry, theta2, omega2, alpha2, args.solver)
     summary = build_summary(config, times, states, args.solver, args.duration)
     if args.csv:
-        _write(lambda: write_csv(args.csv, times, states), args.csv)
+        write_output(lambda: write_csv(args.csv, times, states), args.csv)
     if args.plot:
-        _write(lambda: save_plot(args.plot, config, times, summary), args.plot)
+        write_output(lambda: save_plot(args.plot, config, times, summary), args.plot)
     if args.animate:
         figures = _figures()
-        _write(lambda: figures.save_revolution_animation(
+        write_output(lambda: figures.save_revolution_animation(
             args.animate, config.geometry, config.initial_crank_angle,
             direction=-1.0 if config.crank_velocity < 0.0 else 1.0,
             frames=ANIMATION_FRAMES), args.animate)
@@ -522,24 +491,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         reported as one ``iscm-sweep: error: ...`` line on stderr.
 
     """
-    try:
-        args = build_parser().parse_args(argv)
-        return run(args)
-    except UsageError as error:
-        print(f'{PROG}: error: {_one_line(error)}', file=sys.stderr)
-        return EXIT_USAGE
-    except SweepFailure as error:
-        print(f'{PROG}: error: {_one_line(error)}', file=sys.stderr)
-        return EXIT_FAILURE
-    except BrokenPipeError:
-        # stdout closed early (e.g. piped into head): not an error of ours.
-        sys.stdout = open(os.devnull, 'w', encoding='utf-8')
-        return EXIT_FAILURE
-
-
-def _one_line(error: Exception) -> str:
-    """Return the message of ``error`` on a single line."""
-    return ' '.join(str(error).split())
+    return run_command(PROG, build_parser(), run, argv)
 
 
 if __name__ == '__main__':

@@ -1,0 +1,92 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What every ``iscm-*`` command line shares: one-line errors, exit codes, CSV rows.
+
+Bad input is one ``<prog>: error: ...`` line on stderr and exit status 2
+(:class:`UsageError`), a runtime failure the same line and status 1
+(:class:`ToolFailure`).  :class:`OneLineParser` turns argparse's errors into
+:class:`UsageError`.  ROS-free.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Callable, NoReturn, Optional, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """Bad command-line input, parameter file or recording: one line, exit status 2."""
+
+
+class ToolFailure(Exception):
+    """A runtime failure (solver, missing dependency): one line, exit status 1."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """ArgumentParser whose errors raise :class:`UsageError` (one line, no usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Raise :class:`UsageError` instead of printing usage and exiting."""
+        raise UsageError(message)
+
+
+def one_line(error: Exception) -> str:
+    """Return the message of ``error`` on a single line."""
+    return ' '.join(str(error).split())
+
+
+def run_command(prog: str, parser: argparse.ArgumentParser,
+                run: Callable[[argparse.Namespace], int],
+                argv: Optional[Sequence[str]] = None) -> int:
+    """Parse ``argv`` and ``run`` it; report UsageError (2) and ToolFailure (1) on one line."""
+    try:
+        return run(parser.parse_args(argv))
+    except UsageError as error:
+        print(f'{prog}: error: {one_line(error)}', file=sys.stderr)
+        return EXIT_USAGE
+    except ToolFailure as error:
+        print(f'{prog}: error: {one_line(error)}', file=sys.stderr)
+        return EXIT_FAILURE
+    except BrokenPipeError:
+        # stdout closed early (e.g. piped into head): not an error of ours.
+        sys.stdout = open(os.devnull, 'w', encoding='utf-8')
+        return EXIT_FAILURE
+
+
+def write_output(action: Callable[[], None], path: str) -> None:
+    """Run an output-writing action; an OSError becomes a :class:`UsageError` naming ``path``."""
+    try:
+        action()
+    except OSError as error:
+        raise UsageError(f'cannot write {path!r}: {error.strerror or error}') from None
+
+
+def write_csv_rows(path: str, header: str,
+                   columns: Sequence[NDArray[np.float64]]) -> None:
+    """Write a CSV file: ``header``, then one row per sample, floats at full precision."""
+    with open(path, 'w', encoding='utf-8', newline='') as stream:
+        stream.write(header + '\n')
+        for row in zip(*(np.asarray(column).tolist() for column in columns)):
+            stream.write(','.join(repr(float(value)) for value in row) + '\n')
