@@ -27,7 +27,10 @@ DDS publication sequence number (every publisher of the node publishes
 once per tick, so the numbers agree), and checked by value: JointState
 position/velocity [1] and [2] must equal slider_angle,
 slider_angular_velocity, coupler_length and coupler_velocity exactly.
-Where the middleware gives no sequence numbers the match is by value alone.
+Where the middleware gives no sequence numbers, or they do not line up (in
+``drive.mode: joint_state`` the velocity and acceleration topics start one
+and two samples after the others, docs/drives.md), the match is by value,
+the accelerations by the nearest receive time.
 
 Exit status: 0 on Ctrl-C or SIGTERM and after ``--once``; 1 if nothing
 arrives within ``--timeout`` seconds; 2 for bad arguments.
@@ -197,8 +200,9 @@ class MonitorState:
                 values[topic] = value
             else:
                 return Sample(joint.stamp_ns, values, 'sequence', entry.sequence)
-        if any(entry.sequence is not None for entry in joints):
-            return None  # a complete tick has not arrived yet: never mix two ticks
+        # No tick complete by sequence: the topics' numbers are offset (a joint_state drive
+        # publishes its velocity and acceleration topics from its 2nd and 3rd sample on) or
+        # absent.  Values never mix two ticks: they must equal the JointState's.
         return self._matched_by_value(joints)
 
     def _matched_by_value(self, joints: list[Received]) -> Optional[Sample]:

@@ -14,6 +14,7 @@
 
 """Tests of iscm-monitor: sample matching (pure) and the CLI against the real node."""
 
+import collections
 import math
 import os
 import re
@@ -121,6 +122,30 @@ def test_match_by_value_without_sequence_numbers():
     sample = tracker.matched_sample()
     for field in monitor.FIELDS:
         assert sample.values[field] == getattr(states[4], field)
+
+
+def test_offset_sequence_numbers_of_a_joint_state_drive_match_by_value():
+    """Velocity topics from the 2nd sample, accelerations from the 3rd: matched by value."""
+    geometry = Geometry()
+    tracker = monitor.MonitorState()
+    states = [solve_state(geometry, 0.2 * k, 15.0, 3.0) for k in range(6)]
+    counts = collections.Counter()
+    for k, state in enumerate(states):
+        late = {'slider_angular_velocity': 1, 'coupler_velocity': 1,
+                'slider_angular_acceleration': 2, 'coupler_acceleration': 2}
+        joint = _joint(state)
+        if k == 0:  # the first sample of a series: no velocity yet
+            joint = monitor.JointValues(joint.stamp_ns, joint.names, joint.position, ())
+        tracker.add_joint_state(joint, k + 1, k * 0.001)
+        for topic in FLOAT_TOPICS:
+            if k >= late.get(topic, 0):
+                counts[topic] += 1
+                tracker.add_float(topic, getattr(state, topic), counts[topic],
+                                  k * 0.001 + 1e-5)
+    sample = tracker.matched_sample()
+    assert sample.matched == 'value'
+    for field in monitor.FIELDS:
+        assert sample.values[field] == getattr(states[5], field), field
 
 
 def test_view_rates_and_formatting():
