@@ -38,6 +38,11 @@ STATE_TOPICS = (JOINT_STATES_TOPIC,) + FLOAT_TOPICS
 MARKERS_TOPIC = 'mechanism_markers'
 #: diagnostic_msgs/DiagnosticArray, absolute as the ROS convention wants.
 DIAGNOSTICS_TOPIC = '/diagnostics'
+#: sensor_msgs/JointState input of ``drive.mode: joint_state`` (relative: namespaces and
+#: remapping apply), both nodes.
+DRIVE_TOPIC = 'drive_joint_states'
+#: History depth of its subscription: under a flood the newest sample wins.
+DRIVE_QOS_DEPTH = 1
 
 #: Default JointState names: crank (theta2, revolute), slider (theta4, revolute),
 #: coupler (L3, prismatic).

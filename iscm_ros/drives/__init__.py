@@ -12,20 +12,19 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Driven inputs, pure and ROS-free: sine drive, sample gate, rate estimator, timeout, drive.*."""
+"""Driven inputs, pure and ROS-free: sine drive, sample gate, rate estimator, timeout, drives."""
 
+from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult, CornerInput
 from iscm_ros.drives.crank_drive import CrankDrive, CrankInput, DriveResult
 from iscm_ros.drives.estimator import Estimate, RateEstimator, smoothing_factor
-from iscm_ros.drives.oscillate import sine_motion, sine_motions
-from iscm_ros.drives.parameters import (drive_joint_role, DRIVE_MODES, drive_parameters,
-                                        ISCM_DRIVE_PARAMETERS, JOINT_ROLES)
+from iscm_ros.drives.oscillate import sine_motion, sine_motion_at_phase, sine_motions
 from iscm_ros.drives.sample_gate import Refusal, Sample, SampleGate, Verdict, WarningThrottle
 from iscm_ros.drives.timeout import ERROR_TIMEOUT_FACTOR, input_age, InputAge, Level
 
 __all__ = [
-    'CrankDrive', 'CrankInput', 'DRIVE_MODES', 'drive_joint_role', 'drive_parameters',
-    'DriveResult', 'ERROR_TIMEOUT_FACTOR', 'Estimate', 'input_age', 'InputAge',
-    'ISCM_DRIVE_PARAMETERS', 'JOINT_ROLES', 'Level', 'RateEstimator', 'Refusal', 'Sample',
-    'SampleGate', 'sine_motion', 'sine_motions', 'smoothing_factor', 'Verdict',
-    'WarningThrottle',
+    'CornerDrive', 'CornerDriveResult', 'CornerInput', 'CrankDrive', 'CrankInput',
+    'DriveResult', 'ERROR_TIMEOUT_FACTOR', 'Estimate', 'input_age', 'InputAge', 'Level',
+    'RateEstimator', 'Refusal', 'Sample',
+    'SampleGate', 'sine_motion', 'sine_motion_at_phase', 'sine_motions', 'smoothing_factor',
+    'Verdict', 'WarningThrottle',
 ]

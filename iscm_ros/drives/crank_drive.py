@@ -31,13 +31,13 @@ import math
 from typing import NamedTuple, Optional, Sequence
 
 from iscm_ros.drives.estimator import RateEstimator
-from iscm_ros.drives.parameters import JOINT_ROLES
 from iscm_ros.drives.sample_gate import SampleGate, Verdict
 from iscm_ros.drives.timeout import input_age, InputAge
 from iscm_ros.kinematics.closed_form import TWO_PI
 from iscm_ros.kinematics.geometry import Geometry
 from iscm_ros.kinematics.inverse import (crank_angle_from_coupler_length,
                                          crank_velocity_from_coupler_velocity)
+from iscm_ros.parameters.drive import JOINT_ROLES
 
 
 class CrankInput(NamedTuple):
@@ -66,7 +66,7 @@ class CrankDrive:
     """
     The joint_state drive of one iscm_node.
 
-    ``role`` is :func:`~iscm_ros.drives.parameters.drive_joint_role`'s answer;
+    ``role`` is :func:`~iscm_ros.parameters.drive.drive_joint_role`'s answer;
     ``timeout``, ``cutoff_frequency``, ``max_rate`` and ``crank_side`` the ``drive.*``
     parameters; ``start_ns`` the node clock when the drive starts.
     """

@@ -37,9 +37,20 @@ def sine_motion(offset: float, amplitude: float, frequency: float,
     Units: those of ``offset``; ``frequency`` in Hz, ``time`` in s.
     """
     angular = 2.0 * math.pi * frequency
-    phase = angular * time
+    return sine_motion_at_phase(offset, amplitude, angular, angular * time)
+
+
+def sine_motion_at_phase(offset: float, amplitude: float, angular_frequency: float,
+                         phase: float) -> tuple[float, float, float]:
+    """
+    Return :func:`sine_motion` at ``phase`` = w t [rad], w = ``angular_frequency`` [rad/s].
+
+    For a phase kept by an anchored timeline (exact over long runs, continuous across a
+    change of frequency) instead of computed from t.
+    """
     sine = amplitude * math.sin(phase)
-    return (offset + sine, amplitude * angular * math.cos(phase), -angular * angular * sine)
+    return (offset + sine, amplitude * angular_frequency * math.cos(phase),
+            -angular_frequency * angular_frequency * sine)
 
 
 def sine_motions(offset: float, amplitude: float, frequency: float, time: ArrayLike

@@ -21,18 +21,24 @@ the kinematics (link lengths, branches) and the ROS contract (rates, executors).
 
 Typing rule (as ROS 2 itself applies it): a double parameter takes a YAML
 float only; ``publish_rate: 50`` must be written ``50.0``.
+
+The ``drive.*`` rows are :data:`iscm_ros.parameters.drive.ISCM_DRIVE_PARAMETERS`
+(docs/drives.md); :class:`DriveConfig` holds them, and in ``joint_state`` mode the role of
+``drive.joint`` among ``joint_names`` (crank: forward solve, coupler: inverse solve).
+``qos_overrides.*`` names are rclpy's (``QoSOverridingOptions``), not in the table.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Optional
 
 from iscm_ros.interface import DEFAULT_JOINT_NAMES, EXECUTORS, MAX_PUBLISH_RATE
 from iscm_ros.kinematics.geometry import (ASSEMBLY_BRANCHES, check_length, check_slider_offset,
                                           Geometry, GeometryError, MAX_LENGTH, MIN_LENGTH,
                                           MIN_SLIDER_OFFSET)
 from iscm_ros.parameters import spec as machinery
+from iscm_ros.parameters.drive import drive_joint_role, ISCM_DRIVE_PARAMETERS
 from iscm_ros.parameters.spec import ConfigError, not_blank, ParameterSpec, refusal
 
 MAX_CRANK_VELOCITY = 10000.0
@@ -103,12 +109,33 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('managed', False,
                   'run as a managed (lifecycle) node: publish only once configured and '
                   'activated through ~/change_state', read_only=True),
-)
+) + ISCM_DRIVE_PARAMETERS
 
 SPECS: dict[str, ParameterSpec] = machinery.index(PARAMETERS)
 GEOMETRY_PARAMETERS = ('ground_length', 'crank_length', 'slider_offset', 'assembly_branch')
 #: Parameters the ROS client library owns; accepted in files, not ours to check.
 ROS_PARAMETERS = tuple(spec.name for spec in machinery.RCLPY_PARAMETERS)
+DRIVE_PREFIX = 'drive.'
+#: drive.* parameters the joint_state drive takes at runtime (CrankDrive.set_limits).
+DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')
+
+
+@dataclass(frozen=True)
+class DriveConfig:
+    """What moves the crank: the validated ``drive.*`` parameters (docs/drives.md)."""
+
+    mode: str
+    """'clock', 'oscillate' or 'joint_state'."""
+    joint: str
+    role: Optional[str]
+    """joint_state mode: 'crank' (forward solve) or 'coupler' (inverse); None otherwise."""
+    crank_side: str
+    timeout: float
+    cutoff_frequency: float
+    max_rate: float
+    offset: float
+    amplitude: float
+    frequency: float
 
 
 @dataclass(frozen=True)
@@ -125,6 +152,7 @@ class NodeConfig:
     marker_rate: float
     executor: str
     managed: bool
+    drive: DriveConfig
 
     @property
     def marker_divider(self) -> int:
@@ -145,18 +173,28 @@ def build_config(values: Mapping[str, Any]) -> NodeConfig:
 
     Raises :class:`ConfigError` for the first invalid value, then for a
     geometry that cannot turn the crank fully (see
-    :func:`iscm_ros.kinematics.geometry.validate_geometry`).
+    :func:`iscm_ros.kinematics.geometry.validate_geometry`), then, in
+    ``joint_state`` mode, for a ``drive.joint`` that is neither the crank nor
+    the coupler joint.
     """
     merged = machinery.check_values(SPECS, values)
     try:
         geometry = Geometry(*(merged[name] for name in GEOMETRY_PARAMETERS))
     except GeometryError as error:
         raise ConfigError(str(error)) from None
+    joint_names = tuple(merged['joint_names'])
+    drive = {name[len(DRIVE_PREFIX):]: value for name, value in merged.items()
+             if name.startswith(DRIVE_PREFIX)}
+    role = None
+    if drive['mode'] == 'joint_state':
+        role = drive_joint_role(drive['joint'], joint_names[0], joint_names[2])
     return NodeConfig(
         geometry=geometry,
-        joint_names=tuple(merged['joint_names']),
+        joint_names=joint_names,
+        drive=DriveConfig(role=role, **drive),
         **{name: merged[name] for name in SPECS
-           if name not in GEOMETRY_PARAMETERS and name != 'joint_names'})
+           if name not in GEOMETRY_PARAMETERS and name != 'joint_names'
+           and not name.startswith(DRIVE_PREFIX)})
 
 
 def unknown_parameter_warnings(names: Iterable[Any]) -> list[str]:

@@ -18,20 +18,23 @@ The parameters of macpherson_node: the table, :class:`MacPhersonConfig`, :func:`
 One table (:data:`PARAMETERS`) gives the node its ParameterDescriptors and the README its
 rows.  The corner's rules are not restated here: a whole parameter set is checked by
 :func:`iscm_ros.suspension.build_corner_config` (hardpoints, travel range, shaker inside
-it), the shaker's ranges come from :func:`iscm_ros.drives.parameters.drive_parameters`, and
-the node-wide ones (rates, executor) are iscm_node's specs.  The defaults are the compact
-car front corner of ``config/macpherson.yaml`` (a test keeps the two equal).  ROS-free.
+it), the ``drive.*`` rows (shaker and ``joint_state`` drive) come from
+:func:`iscm_ros.parameters.drive.drive_parameters`, and the node-wide ones (rates,
+executor, ``managed``) are iscm_node's specs.  In ``joint_state`` mode ``drive.joint``
+must be the lower-arm joint (forward solve) or the strut joint (inverse solve) of
+``joint_names``.  The defaults are the compact car front corner of
+``config/macpherson.yaml`` (a test keeps the two equal).  ROS-free.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Optional
 
-from iscm_ros.drives.parameters import drive_parameters
 from iscm_ros.interface import MACPHERSON_JOINT_NAMES
 from iscm_ros.parameters import iscm_node
 from iscm_ros.parameters import spec as machinery
+from iscm_ros.parameters.drive import corner_joint_role, drive_parameters
 from iscm_ros.parameters.spec import ConfigError, not_blank, ParameterSpec, refusal
 from iscm_ros.suspension.corner import MacPhersonCorner
 from iscm_ros.suspension.hardpoints import HARDPOINT_NAMES, MAX_COORDINATE, SuspensionError
@@ -52,6 +55,12 @@ HARDPOINT_RULE = ('[y, z] at design, ISO 8855 front view (y left, z up, origin o
                   'under the centreline); all on the side of contact_patch')
 SHAKER_RULE = ('shaker rig, wheel_travel = offset + amplitude sin(2 pi frequency t), inside '
                '[-travel.rebound, travel.bump]')
+#: macpherson_node's drives: the shaker rig (default) and a followed joint.
+DRIVE_MODES = ('clock', 'joint_state')
+JOINT_RULE = ('the lower-arm joint (forward solve, a ride-height sensor) or the strut joint '
+              '(inverse solve, a damper potentiometer) of joint_names')
+MAX_RATE_RULE = 'rad/s for the lower arm, m/s for the strut'
+DRIVE_PREFIX = 'drive.'
 
 
 def _check_point(name: str, value: Any) -> None:
@@ -59,9 +68,11 @@ def _check_point(name: str, value: Any) -> None:
         raise refusal(name, list(value), 'must be [y, z], two doubles in metres')
 
 
-_SHAKER = {spec.name: spec for spec in drive_parameters(
-    ('clock',), MACPHERSON_JOINT_NAMES[0], 'm', DRIVE_DEFAULTS['drive.amplitude'],
-    crank_side=False) if spec.name in DRIVE_DEFAULTS}
+def _drive_spec(spec: ParameterSpec) -> ParameterSpec:
+    rule = {'drive.joint': JOINT_RULE, 'drive.max_rate': MAX_RATE_RULE}.get(
+        spec.name, SHAKER_RULE if spec.name in DRIVE_DEFAULTS else spec.rule)
+    return replace(spec, rule=rule)
+
 
 PARAMETERS: tuple[ParameterSpec, ...] = tuple(
     ParameterSpec(f'hardpoints.{name}', point, summary, unit='m', validator=_check_point,
@@ -75,7 +86,9 @@ PARAMETERS: tuple[ParameterSpec, ...] = tuple(
                   unit='m', minimum=0.0, maximum=MAX_COORDINATE, exclusive_minimum=True,
                   rule='the corner must assemble down to it'),
 ) + tuple(
-    replace(_SHAKER[name], rule=SHAKER_RULE) for name in DRIVE_DEFAULTS
+    _drive_spec(spec) for spec in drive_parameters(
+        DRIVE_MODES, MACPHERSON_JOINT_NAMES[0], 'm', DRIVE_DEFAULTS['drive.amplitude'],
+        crank_side=False)
 ) + (
     iscm_node.SPECS['publish_rate'],
     ParameterSpec('joint_names', list(MACPHERSON_JOINT_NAMES),
@@ -87,9 +100,26 @@ PARAMETERS: tuple[ParameterSpec, ...] = tuple(
                   'under the centreline', read_only=True, validator=not_blank),
     iscm_node.SPECS['marker_rate'],
     iscm_node.SPECS['executor'],
+    iscm_node.SPECS['managed'],
 )
 
 SPECS: dict[str, ParameterSpec] = machinery.index(PARAMETERS)
+#: drive.* parameters the joint_state drive takes at runtime (CornerDrive.set_limits).
+DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')
+
+
+@dataclass(frozen=True)
+class JointDrive:
+    """The ``drive.*`` parameters of the ``joint_state`` drive (docs/drives.md)."""
+
+    mode: str
+    """'clock' (the shaker) or 'joint_state'."""
+    joint: str
+    role: Optional[str]
+    """joint_state mode: 'lower_arm' (forward solve) or 'strut' (inverse); None otherwise."""
+    timeout: float
+    cutoff_frequency: float
+    max_rate: float
 
 
 @dataclass(frozen=True)
@@ -98,11 +128,14 @@ class MacPhersonConfig:
 
     corner: MacPhersonCorner
     drive: ShakerDrive
+    """The shaker (``drive.offset``, ``drive.amplitude``, ``drive.frequency``)."""
+    joint_drive: JointDrive
     publish_rate: float
     joint_names: tuple[str, str, str]
     frame_id: str
     marker_rate: float
     executor: str
+    managed: bool
 
     @property
     def marker_divider(self) -> int:
@@ -122,7 +155,9 @@ def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
     Validate a full parameter set (missing names take their defaults).
 
     Raises :class:`ConfigError` for the first invalid value, then for a corner
-    :func:`~iscm_ros.suspension.build_corner_config` refuses (one line each).
+    :func:`~iscm_ros.suspension.build_corner_config` refuses, then, in ``joint_state``
+    mode, for a ``drive.joint`` that is neither the lower-arm nor the strut joint (one
+    line each).
     """
     merged = machinery.check_values(SPECS, {name: plain(value) for name, value in
                                             values.items()})
@@ -130,10 +165,17 @@ def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
         corner = build_corner_config({name: merged[name] for name in CORNER_PARAMETERS})
     except SuspensionError as error:
         raise ConfigError(str(error)) from None
+    joint_names = tuple(merged['joint_names'])
+    mode, joint = merged['drive.mode'], merged['drive.joint']
+    role = None if mode != 'joint_state' else corner_joint_role(joint, joint_names[0],
+                                                                joint_names[2])
     return MacPhersonConfig(
-        corner=corner.corner, drive=corner.drive, publish_rate=merged['publish_rate'],
-        joint_names=tuple(merged['joint_names']), frame_id=merged['frame_id'],
-        marker_rate=merged['marker_rate'], executor=merged['executor'])
+        corner=corner.corner, drive=corner.drive,
+        joint_drive=JointDrive(mode, joint, role,
+                               *(merged[name] for name in DRIVE_LIMIT_PARAMETERS)),
+        publish_rate=merged['publish_rate'], joint_names=joint_names,
+        frame_id=merged['frame_id'], marker_rate=merged['marker_rate'],
+        executor=merged['executor'], managed=merged['managed'])
 
 
 def unknown_parameter_warnings(names: Iterable[Any]) -> list[str]:

@@ -31,6 +31,7 @@ from typing import Any, Mapping
 
 from iscm_ros.interface import MACPHERSON_NODE_NAME
 from iscm_ros.parameters import ConfigError, load_parameter_file
+from iscm_ros.parameters.drive import drive_parameters
 from iscm_ros.parameters.spec import unknown_parameter_warnings
 from iscm_ros.suspension.corner import MacPhersonCorner
 from iscm_ros.suspension.hardpoints import HARDPOINT_NAMES, Hardpoints, SuspensionError, Travel
@@ -42,6 +43,9 @@ DRIVE_DEFAULTS = {'drive.offset': 0.0, 'drive.amplitude': 0.02, 'drive.frequency
 CORNER_PARAMETERS = tuple(f'hardpoints.{name}' for name in HARDPOINT_NAMES) + TRAVEL_NAMES \
     + tuple(DRIVE_DEFAULTS)
 MAX_FREQUENCY = 1.0e3
+#: Every drive.* name of macpherson_node (its joint_state drive's too): not unknown here.
+DRIVE_NAMES = tuple(spec.name for spec in drive_parameters(
+    ('clock',), '', 'm', DRIVE_DEFAULTS['drive.amplitude'], crank_side=False))
 
 
 @dataclass(frozen=True)
@@ -136,7 +140,7 @@ def unknown_corner_parameters(values: Mapping[str, Any]) -> list[str]:
     """Warnings for names under ``hardpoints.``, ``travel.``, ``drive.`` that do not exist."""
     names = [name for name in flatten_parameters(values)
              if name.split('.')[0] in ('hardpoints', 'travel', 'drive')]
-    return unknown_parameter_warnings(names, CORNER_PARAMETERS)
+    return unknown_parameter_warnings(names, CORNER_PARAMETERS + DRIVE_NAMES)
 
 
 def load_corner_file(path: str, namespace: str = '/') -> tuple[CornerConfig, list[str]]:

@@ -26,6 +26,7 @@ from iscm_ros.parameters import (build_config, check_ros_arguments, check_value,
                                  load_parameter_file, MAX_CRANK_ACCELERATION,
                                  MAX_CRANK_VELOCITY, NodeConfig, PARAMETERS, SPECS,
                                  unknown_parameter_warnings)
+from iscm_ros.parameters.iscm_node import DriveConfig
 import pytest
 
 LENGTHS = ('ground_length', 'crank_length', 'slider_offset')
@@ -131,6 +132,8 @@ def test_defaults_build():
             assert getattr(config.geometry, spec.name) == spec.default
         elif spec.name == 'joint_names':
             assert config.joint_names == tuple(spec.default)
+        elif spec.name.startswith('drive.'):
+            assert getattr(config.drive, spec.name[len('drive.'):]) == spec.default
         else:
             assert getattr(config, spec.name) == spec.default
         check_value(spec.name, spec.default)
@@ -309,6 +312,73 @@ def test_valid_non_default_config():
     assert config.geometry == Geometry(0.010, 0.030, 0.005, 'negative')
     assert config.executor == 'single_threaded'
     assert config.publish_rate == 50.0
+
+
+# --------------------------------------------------------------------------
+# drive.* (docs/drives.md)
+# --------------------------------------------------------------------------
+
+def test_the_default_drive_is_the_clock():
+    drive = build_config({}).drive
+    assert isinstance(drive, DriveConfig)
+    assert (drive.mode, drive.role) == ('clock', None)
+    assert build_config({}) == build_config({'drive.mode': 'clock'})
+
+
+@pytest.mark.parametrize('joint_names, joint, role', [
+    (None, 'crank_joint', 'crank'), (None, 'coupler_joint', 'coupler'),
+    (['a', 'b', 'c'], 'a', 'crank'), (['a', 'b', 'c'], 'c', 'coupler')])
+def test_joint_state_drive_role(joint_names, joint, role):
+    values = {'drive.mode': 'joint_state', 'drive.joint': joint}
+    if joint_names:
+        values['joint_names'] = joint_names
+    assert build_config(values).drive.role == role
+
+
+@pytest.mark.parametrize('joint', ['slider_joint', 'crank', 'a'])
+def test_joint_state_drive_on_no_crank_or_coupler_joint(joint):
+    message = config_error({'drive.mode': 'joint_state', 'drive.joint': joint})
+    assert message.startswith(f'drive.joint = {joint!r}')
+    assert "'crank_joint'" in message and "'coupler_joint'" in message
+
+
+def test_drive_joint_is_only_judged_in_joint_state_mode():
+    """Renamed joints keep working on the clock, as before drive.* existed."""
+    for mode in ('clock', 'oscillate'):
+        config = build_config({'joint_names': ['a', 'b', 'c'], 'drive.mode': mode})
+        assert config.drive.role is None and config.drive.joint == 'crank_joint'
+
+
+@pytest.mark.parametrize('name, value, part', [
+    ('drive.mode', 'sine', "'clock', 'oscillate', 'joint_state'"),
+    ('drive.mode', 1, 'must be a string'),
+    ('drive.crank_side', 'left', "'upper', 'lower'"),
+    ('drive.joint', ' ', 'not be empty'),
+    ('drive.timeout', 0.0, '> 0.0'), ('drive.timeout', 3600.5, '<= 3600.0'),
+    ('drive.cutoff_frequency', -1.0, '> 0.0'), ('drive.max_rate', 0.0, '> 0.0'),
+    ('drive.amplitude', -0.1, 'within [0.0, 1000.0]'),
+    ('drive.frequency', 1000.5, 'within [0.0, 1000.0]'),
+    ('drive.offset', math.nan, 'finite'), ('drive.timeout', 1, 'write 1.0'),
+])
+def test_drive_parameters_refused(name, value, part):
+    message = config_error({name: value})
+    assert message.startswith(f'{name} = {value!r}')
+    assert part in message
+
+
+def test_oscillate_drive_values_kept():
+    drive = build_config({'drive.mode': 'oscillate', 'drive.offset': -0.5,
+                          'drive.amplitude': 0.25, 'drive.frequency': 3.0}).drive
+    assert (drive.mode, drive.offset, drive.amplitude, drive.frequency) == (
+        'oscillate', -0.5, 0.25, 3.0)
+
+
+def test_qos_overrides_are_not_ours_to_check():
+    names = ['qos_overrides./joint_states.publisher.reliability',
+             'qos_overrides./rig/drive_joint_states.subscription.depth']
+    assert build_config(dict.fromkeys(names, 'x')) == build_config({})
+    assert unknown_parameter_warnings(names) == []
+    check_ros_arguments(['n', '--ros-args', '-p', f'{names[0]}:=best_effort'], SPECS)
 
 
 # --------------------------------------------------------------------------
@@ -534,3 +604,24 @@ def test_command_line_is_checked_with_the_same_rules(tmp_path):
         with pytest.raises(ConfigError) as info:
             check_ros_arguments(['iscm_node', '--ros-args', '-p', bad], SPECS)
         assert bad.split(':=')[0] in str(info.value)
+
+
+def test_qos_overrides_in_a_parameter_file(tmp_path):
+    """ROS 2 writes them nested: topic and entity are mapping levels, flattened by ROS."""
+    path = write(tmp_path, '/**:\n  ros__parameters:\n    publish_rate: 50.0\n'
+                 '    qos_overrides:\n      /joint_states:\n        publisher:\n'
+                 '          reliability: best_effort\n          depth: 3\n')
+    values = load_parameter_file(path)
+    assert values == {'publish_rate': 50.0,
+                      'qos_overrides./joint_states.publisher.reliability': 'best_effort',
+                      'qos_overrides./joint_states.publisher.depth': 3}
+    assert unknown_parameter_warnings(values) == []
+    assert build_config(values) == build_config({'publish_rate': 50.0})
+
+
+def test_readme_lists_every_parameter():
+    text = (REPO_ROOT / 'README.md').read_text(encoding='utf-8')
+    section = text.split('\n## Parameters', 1)[1].split('\n## ', 1)[0]
+    for spec in PARAMETERS:
+        assert f'| `{spec.name}` | ' in section, spec.name
+    assert '| `qos_overrides.' in section

@@ -58,6 +58,8 @@ MAX_AMPLITUDE = 1.0e3
 MAX_FREQUENCY = 1.0e3
 #: What :func:`drive_joint_role` returns: the joint is the input of a forward or an inverse solve.
 JOINT_ROLES = ('crank', 'coupler')
+#: macpherson_node's: the lower arm (forward solve) or the strut (inverse solve).
+CORNER_JOINT_ROLES = ('lower_arm', 'strut')
 
 
 def drive_parameters(modes: Sequence[str], joint: str, sine_unit: str,
@@ -107,15 +109,30 @@ ISCM_DRIVE_PARAMETERS = drive_parameters(DRIVE_MODES, DEFAULT_JOINT_NAMES[0], 'r
                                          crank_side=True)
 
 
+def _joint_role(joint: str, *choices: tuple[str, str, str]) -> str:
+    """Return the role of ``joint`` among ``(role, what, joint name)``; refuse any other."""
+    for role, _, name in choices:
+        if joint == name:
+            return role
+    alternatives = ' or the '.join(f'{what} joint {name!r}' for _, what, name in choices)
+    raise refusal('drive.joint', joint, f'must be the {alternatives} (joint_names)')
+
+
 def drive_joint_role(joint: str, crank_joint: str, coupler_joint: str) -> str:
     """
-    Return 'crank' or 'coupler' for ``drive.joint``; raise a one-line ConfigError otherwise.
+    Return iscm_node's 'crank' or 'coupler' for ``drive.joint``; a one-line ConfigError if neither.
 
     'crank': the position is theta2 (forward solve); 'coupler': it is L3 (inverse solve).
     """
-    if joint == crank_joint:
-        return JOINT_ROLES[0]
-    if joint == coupler_joint:
-        return JOINT_ROLES[1]
-    raise refusal('drive.joint', joint, f'must be the crank joint {crank_joint!r} or the '
-                  f'coupler joint {coupler_joint!r}')
+    return _joint_role(joint, (JOINT_ROLES[0], 'crank', crank_joint),
+                       (JOINT_ROLES[1], 'coupler', coupler_joint))
+
+
+def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str:
+    """
+    Return macpherson_node's 'lower_arm' or 'strut' for ``drive.joint``; refuse any other.
+
+    'lower_arm': the position is lower_arm_angle (forward); 'strut': strut_length (inverse).
+    """
+    return _joint_role(joint, (CORNER_JOINT_ROLES[0], 'lower-arm', lower_arm_joint),
+                       (CORNER_JOINT_ROLES[1], 'strut', strut_joint))

@@ -17,12 +17,12 @@
 from pathlib import Path
 import re
 
-from iscm_ros.drives import (drive_joint_role, DRIVE_MODES, drive_parameters,
-                             ISCM_DRIVE_PARAMETERS)
-from iscm_ros.drives import parameters as drive_parameter_module
 from iscm_ros.interface import DEFAULT_JOINT_NAMES
 from iscm_ros.kinematics import CRANK_SIDES
 from iscm_ros.parameters import ConfigError
+from iscm_ros.parameters import drive as drive_parameter_module
+from iscm_ros.parameters.drive import (drive_joint_role, DRIVE_MODES, drive_parameters,
+                                       ISCM_DRIVE_PARAMETERS)
 from iscm_ros.suspension import parameters as suspension_parameters
 import pytest
 
