@@ -2,6 +2,7 @@
 # namespaces front_left and front_right (launch/front_axle.launch.py).  The right corner
 # is the left one mirrored in the centreline (every y negated), so both report the same
 # kinematics; '/**' holds what they share.  ISO 8855 front view, [y, z] in metres.
+# Managed corners: launch with managed:=true (and autostart:=false for a lifecycle manager).
 /**:
   ros__parameters:
     travel:

@@ -18,7 +18,10 @@
       offset: 0.0                         # wheel_travel = offset
       amplitude: 0.05                     #   + amplitude * sin(2 pi frequency t) [m]
       frequency: 1.5                      # [Hz]
+      # mode: joint_state                 # instead: follow drive_joint_states, joint
+      # joint: strut_joint                #   lower_arm_joint or strut_joint (docs/drives.md)
     publish_rate: 100.0                   # macpherson_node: ticks per second [Hz]
     marker_rate: 10.0                     # mechanism_markers [Hz], 0.0 = off
     frame_id: base_link                   # vehicle frame of the markers
     joint_names: [lower_arm_joint, strut_top_joint, strut_joint]
+    # managed: true                       # lifecycle node: configure/activate to publish

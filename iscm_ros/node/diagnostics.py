@@ -47,6 +47,13 @@ both limits every revolution (at theta2 = 0 and pi), so a "near a limit"
 warning would fire twice per turn.  Right after a change of publish_rate
 the window mixes the two rates and may WARN for one window.
 
+A node following ``drive_joint_states`` (``drive.mode`` joint_state) has no timer
+to keep a rate: :func:`build_status` given its :func:`drive_health` judges the age of
+the last accepted input instead of the rate (OK up to ``drive.timeout``, WARN past it,
+ERROR past 3 times it, the age in the message) and adds the drive's values: the joint,
+the input age, the accepted samples and one ``refused <reason>`` count per
+:class:`~iscm_ros.drives.sample_gate.Refusal`.  The other checks stay.
+
 A managed node adds its lifecycle state to the values of :func:`build_status`
 while active, and reports :func:`idle_status` in every other state: OK naming
 the state, ERROR with the reason after a refused configure.  ROS-free
@@ -56,10 +63,12 @@ except for the message types.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Optional, Sequence
+from typing import Mapping, NamedTuple, Optional, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from iscm_ros.drives.sample_gate import Refusal
+from iscm_ros.drives.timeout import InputAge, Level
 from iscm_ros.kinematics import MechanismState
 from iscm_ros.parameters import NodeConfig
 import numpy as np
@@ -74,6 +83,11 @@ MIN_WINDOW_PERIODS = 4
 LIFECYCLE_STATE_KEY = 'lifecycle state'
 #: Default ring capacity: a full 1 s window at the highest publish_rate (10 kHz).
 DEFAULT_CAPACITY = 16384
+#: Keys of the drive's values; the refusal counts are REFUSED_KEY.format(reason.value).
+DRIVE_JOINT_KEY = 'drive.joint'
+DRIVE_AGE_KEY = 'drive input age [s]'
+DRIVE_ACCEPTED_KEY = 'drive samples accepted'
+REFUSED_KEY = 'refused {}'
 
 OK = DiagnosticStatus.OK
 WARN = DiagnosticStatus.WARN
@@ -192,6 +206,25 @@ class RateMonitor:
                          float(jitter.max()), age, guarded_count)
 
 
+class DriveHealth(NamedTuple):
+    """The drive input's part of a status: level, message and key/values."""
+
+    level: int
+    """:class:`~iscm_ros.drives.timeout.Level` (0 OK, 1 WARN, 2 ERROR, as in diagnostic_msgs)."""
+    message: str
+    values: list[tuple[str, str]]
+
+
+def drive_health(joint: str, age: InputAge, accepted: int,
+                 refused: Mapping[Refusal, int]) -> DriveHealth:
+    """Return the health of a drive following ``joint``: the level is the input age's."""
+    values = [(DRIVE_JOINT_KEY, joint), (DRIVE_AGE_KEY, f'{age.age:.6g}'),
+              (DRIVE_ACCEPTED_KEY, str(accepted))]
+    values += [(REFUSED_KEY.format(reason.value), str(refused.get(reason, 0)))
+               for reason in Refusal]
+    return DriveHealth(age.level, f'drive input: {age.message}', values)
+
+
 def _format(value: float, scale: float = 1.0, digits: int = 6) -> str:
     if math.isnan(value):
         return 'n/a'
@@ -202,7 +235,8 @@ def _format(value: float, scale: float = 1.0, digits: int = 6) -> str:
 
 def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: RateStats,
                  guarded_samples: int, state: Optional[MechanismState],
-                 lifecycle_state: Optional[str] = None) -> DiagnosticStatus:
+                 lifecycle_state: Optional[str] = None,
+                 drive: Optional[DriveHealth] = None) -> DiagnosticStatus:
     """
     Judge the health of the node (thresholds in the module docstring).
 
@@ -223,6 +257,9 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
         The last published state, or None before the first.
     lifecycle_state:
         A managed node's lifecycle state ('active'), None for an unmanaged node.
+    drive:
+        :func:`drive_health` of a node following drive_joint_states: judged
+        instead of the rate. None on a timer.
 
     """
     geometry = config.geometry
@@ -230,7 +267,12 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
     achieved = rate_stats.achieved_rate
     errors = []
     warnings = []
-    if rate_stats.samples == 0:
+    if drive is not None:
+        if drive.level == Level.ERROR:
+            errors.append(drive.message)
+        elif drive.level == Level.WARN:
+            warnings.append(drive.message)
+    elif rate_stats.samples == 0:
         errors.append(f'no sample published in the last {rate_stats.window:.3g} s')
     elif achieved < ERROR_RATE_FRACTION * rate:
         errors.append(f'rate {achieved:.4g} Hz < {ERROR_RATE_FRACTION:.0%} of '
@@ -260,6 +302,9 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
     elif warnings:
         status.level = WARN
         status.message = '; '.join(warnings)
+    elif drive is not None:
+        status.level = OK
+        status.message = f'following the drive at {achieved:.4g} Hz; {drive.message}'
     else:
         status.level = OK
         status.message = f'publishing at {achieved:.4g} Hz'
@@ -285,6 +330,8 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
         ('slider_offset [m]', repr(geometry.slider_offset)),
         ('assembly_branch', geometry.assembly_branch),
     ]
+    if drive is not None:
+        values += drive.values
     if lifecycle_state is not None:
         values.append((LIFECYCLE_STATE_KEY, lifecycle_state))
     status.values = [KeyValue(key=key, value=value) for key, value in values]

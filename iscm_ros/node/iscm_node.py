@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-iscm_node: publishes the ISCM state on a timer.
+iscm_node: publishes the ISCM state on a timer, or once per sample of a driven input.
 
 The thin ROS shell around the kinematics core: it declares the parameters of
 :mod:`iscm_ros.parameters.iscm_node`, turns the node clock into a crank angle with
@@ -21,37 +21,54 @@ The thin ROS shell around the kinematics core: it declares the parameters of
 :func:`iscm_ros.kinematics.solve_state` and publishes the result.  All the
 maths lives in the ROS-free modules.
 
+``drive.mode`` (docs/drives.md) picks what moves the crank: ``clock`` (the default, the
+theta2(t) polynomial above), ``oscillate`` (theta2 = offset + amplitude sin(phase), the
+phase 2 pi f t kept by the same timeline, so it is exact, follows sim time and stays
+continuous when ``drive.frequency`` changes) or ``joint_state``: no timer, one state per
+accepted ``drive_joint_states`` sample (:class:`~iscm_ros.node.drive_input.DriveInput`,
+:class:`~iscm_ros.drives.CrankDrive`), stamped with the sample's stamp; a velocity or
+acceleration not estimated yet is left out (:meth:`StatePublisher.publish_known`).
+Every publisher and the drive subscription take ``qos_overrides.*`` (rclpy's
+``QoSOverridingOptions``).
+
 With ``managed:=true`` it is a managed (lifecycle) node: it starts unconfigured and
 only ``~/change_state`` moves it on.  configure validates the parameters in force and
 creates the state and marker publishers; activate starts the tick timer; deactivate
 stops it, so nothing is published; cleanup, shutdown and error processing release the
 publishers, the markers and the timer.  The crank is frozen while inactive: activation
 re-anchors the timeline so that it resumes from the angle (and velocity) of the last
-published sample, as if the pause had not happened.  /diagnostics is published in every
-state and names it.
+published sample, as if the pause had not happened.  With the joint_state drive, activate
+creates the subscription and a fresh drive (sample history and counts start again) and
+deactivate destroys it.  /diagnostics is published in every state and names it.
 """
 
 from __future__ import annotations
 
 import math
 import sys
-from typing import Any, Callable, Optional
+from typing import Any, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
+from iscm_ros.drives import CrankDrive, DriveResult, sine_motion_at_phase
 from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, FLOAT_TOPICS,
                                 JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, MARKERS_TOPIC,
                                 NODE_NAME)
 from iscm_ros.kinematics import CrankTimeline, loop_closure_residual, MechanismState, solve_state
+from iscm_ros.kinematics.closed_form import TWO_PI
 from iscm_ros.node.diagnostics import (build_diagnostic_array, build_status, idle_status,
                                        RateMonitor)
+from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
+                                       qos_overrides_checked)
+from iscm_ros.node.managed import ManagedNode
 from iscm_ros.node.markers import MechanismMarkers
 from iscm_ros.node.runtime import run
 from iscm_ros.node.state_publisher import StatePublisher
 from iscm_ros.parameters import (build_config, ConfigError, NodeConfig, PARAMETERS, SPECS,
                                  unknown_parameter_warnings)
+from iscm_ros.parameters.iscm_node import DRIVE_LIMIT_PARAMETERS
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
-from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
+from rclpy.lifecycle import LifecycleNodeMixin
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -60,7 +77,14 @@ from visualization_msgs.msg import MarkerArray
 #: A state whose loop does not close to this fraction of L1 is never published.
 LOOP_CLOSURE_TOLERANCE = 1e-9
 RUNTIME_CRANK_PARAMETERS = ('crank_velocity', 'crank_acceleration')
+#: Per drive.mode, the parameters whose change re-anchors the timeline.
+RETIMING_PARAMETERS = {'clock': RUNTIME_CRANK_PARAMETERS, 'oscillate': ('drive.frequency',)}
 DIAGNOSTICS_PERIOD = 1.0
+#: Time-derivative order of each Float64 topic: what a driven sample may not know yet.
+FLOAT_TOPIC_ORDERS = {
+    'coupler_length': 0, 'coupler_velocity': 1, 'coupler_acceleration': 2,
+    'slider_angle': 0, 'slider_angular_velocity': 1, 'slider_angular_acceleration': 2,
+}
 
 
 def _descriptor(name: str) -> ParameterDescriptor:
@@ -84,7 +108,7 @@ def is_publishable(state: MechanismState, config: NodeConfig) -> bool:
         <= LOOP_CLOSURE_TOLERANCE * (geometry.ground_length + geometry.crank_length))
 
 
-class IscmNode(LifecycleNodeMixin, Node):
+class IscmNode(ManagedNode, Node):
     """
     Publishes joint_states and the Float64 state topics of one ISCM.
 
@@ -128,8 +152,11 @@ class IscmNode(LifecycleNodeMixin, Node):
         self.guarded_samples = 0
         self._rate_monitor = RateMonitor()
         self._timer = None
-        self._diagnostics_publisher = self.create_publisher(
-            DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH))
+        self._drive_input: Optional[DriveInput] = None
+        with qos_overrides_checked(DIAGNOSTICS_TOPIC):
+            self._diagnostics_publisher = self.create_publisher(
+                DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH),
+                qos_overriding_options=QOS_OVERRIDES)
         self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
                                                     self._publish_diagnostics)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -149,103 +176,78 @@ class IscmNode(LifecycleNodeMixin, Node):
         """Return the parameter set in force (None while a managed node is unconfigured)."""
         return self._config
 
-    @property
-    def lifecycle_state(self) -> Optional[str]:
-        """Return the lifecycle state's label ('active', ...); None for an unmanaged node."""
-        return self._state_machine.current_state[1] if self.managed else None
-
     # --- outputs: what configure creates and cleanup releases -----------------------------
     def _create_outputs(self, config: NodeConfig) -> None:
         self._config = config
-        self._timeline = CrankTimeline(config.initial_crank_angle, config.crank_velocity,
-                                       config.crank_acceleration)
+        mode = config.drive.mode
+        self._oscillate = mode == 'oscillate'
+        # clock: theta2(t); oscillate: the sine's phase 2 pi f t; joint_state: no timeline.
+        self._timeline = None if mode == 'joint_state' else CrankTimeline(
+            *_timeline_motion(config))
         self._last_ns = None
         self._last_state = None
         self._ticks_to_markers = 1
         self._marker_divider = config.marker_divider
-        # StatePublisher keeps only their publish methods: note its publishers for cleanup.
-        before = set(self.publishers)
-        self._state_publisher = StatePublisher(
-            self, MechanismState._fields, config.joint_names, JOINT_POSITION_FIELDS,
-            JOINT_VELOCITY_FIELDS, FLOAT_TOPICS)
-        self._state_publishers = [p for p in self.publishers if p not in before]
+        # Every publisher made from here on is an output (StatePublisher keeps only their
+        # publish methods): cleanup destroys them all, also after a failure half-way.
+        self._publishers_before_outputs = set(self.publishers)
+        with qos_overrides_checked('the state topics'):
+            self._state_publisher = StatePublisher(
+                self, MechanismState._fields, config.joint_names, JOINT_POSITION_FIELDS,
+                JOINT_VELOCITY_FIELDS, FLOAT_TOPICS, qos_overriding_options=QOS_OVERRIDES,
+                float_orders=[FLOAT_TOPIC_ORDERS[topic] for topic in FLOAT_TOPICS])
         if not self._state_publisher.serialised:
             self.get_logger().info('middleware encoding differs from CDR little endian: '
                                    'publishing typed messages')
         # One latched topic holds the whole picture (static parts + the latest moving
         # parts), so RViz or Foxglove joining late draws the complete mechanism.
         self._markers = MechanismMarkers(config.geometry, config.frame_id)
-        self._marker_publisher = self.create_publisher(
-            MarkerArray, MARKERS_TOPIC,
-            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        with qos_overrides_checked(MARKERS_TOPIC):
+            self._marker_publisher = self.create_publisher(
+                MarkerArray, MARKERS_TOPIC,
+                QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL),
+                qos_overriding_options=QOS_OVERRIDES)
         self.get_logger().info(self._describe())
 
     def _release_outputs(self) -> None:
         self._stop_ticks()
         if self._config is None:
             return
-        for publisher in self._state_publishers + [self._marker_publisher]:
+        for publisher in [p for p in self.publishers
+                          if p not in self._publishers_before_outputs]:
             self.destroy_publisher(publisher)
-        self._state_publisher = self._state_publishers = None
+        self._state_publisher = None
         self._markers = self._marker_publisher = None
         self._config = self._timeline = None
 
     def _start_ticks(self) -> None:
-        self._timer = self.create_timer(1.0 / self._config.publish_rate, self._tick)
+        """Start publishing: the tick timer, or (joint_state) the drive subscription."""
+        config = self._config
+        drive = config.drive
+        if drive.mode != 'joint_state':
+            self._timer = self.create_timer(1.0 / config.publish_rate, self._tick)
+            return
+        crank_drive = CrankDrive(config.geometry, drive.role, drive.joint, drive.crank_side,
+                                 drive.timeout, drive.cutoff_frequency, drive.max_rate,
+                                 start_ns=self.get_clock().now().nanoseconds)
+        self._drive_input = DriveInput(self, crank_drive, self._follow)
 
     def _stop_ticks(self) -> None:
         if self._timer is not None:
             self.destroy_timer(self._timer)
             self._timer = None
+        if self._drive_input is not None:
+            self._drive_input.destroy()
+            self._drive_input = None
 
-    # --- lifecycle transitions (managed only) ---------------------------------------------
-    def _transition(self, name: str, action: Callable[[], None]) -> TransitionCallbackReturn:
-        """Run ``action``: SUCCESS, or ERROR with a one-line log (rclpy then calls on_error)."""
-        try:
-            action()
-        except Exception as error:  # noqa: B902 - any failure goes to error processing
-            self.get_logger().error(f'{name} failed: {type(error).__name__}: {error}')
-            return TransitionCallbackReturn.ERROR
-        self.get_logger().info(f'{name}: done')
-        return TransitionCallbackReturn.SUCCESS
-
-    def on_configure(self, previous: LifecycleState) -> TransitionCallbackReturn:
-        """Validate the parameters in force; FAILURE (logged, in diagnostics) if refused."""
-        try:
-            config = build_config(self._values_in_force())
-        except ConfigError as error:
-            self._refusal = str(error)
-            self.get_logger().error(f'configure refused: {error}')
-            return TransitionCallbackReturn.FAILURE
-        self._refusal = None
-        return self._transition('configure', lambda: self._create_outputs(config))
-
-    def on_activate(self, previous: LifecycleState) -> TransitionCallbackReturn:
-        """Start the tick timer; the crank resumes from the last published sample."""
-        return self._transition('activate', self._resume)
-
-    def on_deactivate(self, previous: LifecycleState) -> TransitionCallbackReturn:
-        """Stop the tick timer: nothing is published, the crank is frozen."""
-        return self._transition('deactivate', self._stop_ticks)
-
-    def on_cleanup(self, previous: LifecycleState) -> TransitionCallbackReturn:
-        """Release the publishers, the markers and the timeline."""
-        return self._transition('cleanup', self._release_outputs)
-
-    def on_shutdown(self, previous: LifecycleState) -> TransitionCallbackReturn:
-        """Release everything but the diagnostics, which go on saying 'finalized'."""
-        return self._transition('shutdown', self._release_outputs)
-
-    def on_error(self, previous: LifecycleState) -> TransitionCallbackReturn:
-        """Release everything and go back to unconfigured."""
-        self.get_logger().error(f'error processing after a failed transition from '
-                                f'{previous.label}: releasing outputs, back to unconfigured')
-        self._release_outputs()
-        return TransitionCallbackReturn.SUCCESS
+    # --- lifecycle hooks (managed only; the transitions are ManagedNode's) -----------------
+    def _config_in_force(self) -> NodeConfig:
+        return build_config(self._values_in_force())
 
     def _resume(self) -> None:
-        if self._timeline.started and self._last_ns is not None:
+        timeline = self._timeline
+        if timeline is not None and timeline.started and self._last_ns is not None:
             # Carry the state of the last sample to now: no jump over the pause.
             now_ns = self.get_clock().now().nanoseconds
             self._timeline.reanchor(now_ns, self._last_ns)
@@ -264,13 +266,17 @@ class IscmNode(LifecycleNodeMixin, Node):
                 f'crank_acceleration={config.crank_acceleration} rad/s^2, '
                 f'publish_rate={config.publish_rate} Hz; coupler_length '
                 f'{geometry.min_coupler_length:.6g} m (crank 0 rad) to '
-                f'{geometry.max_coupler_length:.6g} m (crank pi rad)')
+                f'{geometry.max_coupler_length:.6g} m (crank pi rad)' + _describe_drive(config))
 
     # --- parameters -----------------------------------------------------------------------
     def _values_in_force(self) -> dict[str, Any]:
         return {name: self.get_parameter(name).value for name in SPECS}
 
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        # rclpy declares (and checks) its own qos_overrides.* when a publisher is made.
+        parameters = [p for p in parameters if not is_qos_override(p.name)]
+        if not parameters:
+            return SetParametersResult(successful=True)
         values = self._values_in_force()
         values.update({parameter.name: parameter.value for parameter in parameters})
         try:
@@ -284,24 +290,33 @@ class IscmNode(LifecycleNodeMixin, Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, parameters: list[Parameter]) -> None:
-        if self._config is None:
+        changed = {p.name for p in parameters if not is_qos_override(p.name)}
+        if self._config is None or not changed:
             return  # a managed node, unconfigured: configure reads the values in force
-        changed = {parameter.name for parameter in parameters}
         old_rate = self._config.publish_rate
         self._config = build_config(self._values_in_force())
         self._marker_divider = self._config.marker_divider
-        if self._config.geometry != self._markers.geometry:
-            self._markers.set_geometry(self._config.geometry)
-        if changed & set(RUNTIME_CRANK_PARAMETERS):
-            # Re-anchor now: the angle stays continuous, the new rates apply from here.
-            # Inactive, the crank is frozen at the last tick: re-anchor there instead.
+        geometry = self._config.geometry
+        if geometry != self._markers.geometry:
+            self._markers.set_geometry(geometry)
+        mode = self._config.drive.mode
+        if changed & set(RETIMING_PARAMETERS.get(mode, ())):
+            # Re-anchor now: the angle (phase) stays continuous, the new rates apply from
+            # here.  Inactive, the motion is frozen at the last tick: re-anchor there instead.
             now_ns = self.get_clock().now().nanoseconds
             if self._timer is None and self._last_ns is not None:
                 now_ns = self._last_ns
+            _, velocity, acceleration = _timeline_motion(self._config)
             self._timeline.reanchor(
                 now_ns, now_ns,
-                velocity=self._config.crank_velocity if 'crank_velocity' in changed else None,
-                acceleration=self._config.crank_acceleration)
+                velocity=velocity if changed & {'crank_velocity', 'drive.frequency'} else None,
+                acceleration=acceleration)
+        if self._drive_input is not None:
+            drive = self._config.drive
+            self._drive_input.drive.set_geometry(geometry)
+            if changed & set(DRIVE_LIMIT_PARAMETERS):
+                self._drive_input.drive.set_limits(drive.timeout, drive.cutoff_frequency,
+                                                   drive.max_rate)
         if self._config.publish_rate != old_rate and self._timer is not None:
             self._stop_ticks()
             self._start_ticks()
@@ -324,23 +339,52 @@ class IscmNode(LifecycleNodeMixin, Node):
             self._timeline.reanchor(now_ns, self._last_ns)
             self._rate_monitor.reset()
         self._last_ns = now_ns
+        crank = self._timeline.at(now_ns)
+        if self._oscillate:
+            drive = self._config.drive
+            crank = sine_motion_at_phase(drive.offset, drive.amplitude, crank[1], crank[0])
         try:
-            state = solve_state(self._config.geometry, *self._timeline.at(now_ns))
+            state = solve_state(self._config.geometry, *crank)
         except (ArithmeticError, ValueError):  # what is_publishable would refuse, raised
             state = None
         if state is None or not is_publishable(state, self._config):
-            self.guarded_samples += 1
-            self._rate_monitor.guard(now_ns)
-            self.get_logger().warning(
-                f'guarded an invalid sample ({self.guarded_samples} so far): {state}',
-                throttle_duration_sec=5.0)
+            self._guard(now_ns, state)
             return
         self._last_state = state
         self._publish(now_ns, state)
         self._rate_monitor.tick(now_ns)
 
-    def _publish(self, now_ns: int, state: MechanismState) -> None:
-        self._state_publisher.publish(now_ns, state)
+    def _follow(self, result: DriveResult, receipt_ns: int) -> None:
+        """Solve and publish one accepted drive sample, stamped with its own stamp."""
+        crank = result.crank
+        velocity, acceleration = crank.crank_velocity, crank.crank_acceleration
+        # What is known: 0 the positions, 1 the velocities too, 2 everything.
+        order = 0 if velocity is None else 1 if acceleration is None else 2
+        try:
+            state = solve_state(self._config.geometry, crank.crank_angle,
+                                0.0 if velocity is None else velocity,
+                                0.0 if acceleration is None else acceleration)
+        except (ArithmeticError, ValueError):  # what is_publishable would refuse, raised
+            state = None
+        if state is None or not is_publishable(state, self._config):
+            self._guard(receipt_ns, state)
+            return
+        self._last_state = state
+        self._publish(crank.stamp_ns, state, order)
+        self._rate_monitor.tick(receipt_ns)
+
+    def _guard(self, now_ns: int, state: Optional[MechanismState]) -> None:
+        self.guarded_samples += 1
+        self._rate_monitor.guard(now_ns)
+        self.get_logger().warning(
+            f'guarded an invalid sample ({self.guarded_samples} so far): {state}',
+            throttle_duration_sec=5.0)
+
+    def _publish(self, now_ns: int, state: MechanismState, order: int = 2) -> None:
+        if order == 2:
+            self._state_publisher.publish(now_ns, state)
+        else:
+            self._state_publisher.publish_known(now_ns, state, order)
         if self._marker_divider:
             self._ticks_to_markers -= 1
             if self._ticks_to_markers <= 0:
@@ -354,12 +398,32 @@ class IscmNode(LifecycleNodeMixin, Node):
         state = self.lifecycle_state
         if state in (None, 'active'):
             stats = self._rate_monitor.stats(now_ns, self._config.publish_rate)
+            drive = None if self._drive_input is None else self._drive_input.health(now_ns)
             status = build_status(name, self.get_fully_qualified_name(), self._config, stats,
                                   self.guarded_samples, self._last_state,
-                                  lifecycle_state=state)
+                                  lifecycle_state=state, drive=drive)
         else:
             status = idle_status(name, self.get_fully_qualified_name(), state, self._refusal)
         self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
+
+
+def _timeline_motion(config: NodeConfig) -> tuple[float, float, float]:
+    """Return the timeline's (start, rate, acceleration): the crank's, or the sine's phase."""
+    if config.drive.mode == 'oscillate':
+        return 0.0, TWO_PI * config.drive.frequency, 0.0
+    return config.initial_crank_angle, config.crank_velocity, config.crank_acceleration
+
+
+def _describe_drive(config: NodeConfig) -> str:
+    drive = config.drive
+    if drive.mode == 'oscillate':
+        return (f'; drive oscillate: theta2 = {drive.offset} rad + {drive.amplitude} rad '
+                f'sin(2 pi {drive.frequency} Hz t)')
+    if drive.mode == 'joint_state':
+        return (f'; drive joint_state: {drive.joint} ({drive.role}, crank_side '
+                f'{drive.crank_side}) on drive_joint_states, timeout {drive.timeout} s, '
+                f'cutoff {drive.cutoff_frequency} Hz, max_rate {drive.max_rate} /s')
+    return ''
 
 
 def main(args: Optional[list[str]] = None) -> int:

@@ -28,6 +28,26 @@ strut top (the strut's rotation about strut_top from design) and the strut
 arm's outer end rises: about +x (ISO 8855, forward) on a left corner, about -x on a right
 one.  Their velocities follow from the wheel-travel rate by the chain rule: the strut turns
 with the knuckle, at -camber_gain per metre of travel, and shortens at motion_ratio.
+
+With ``managed:=true`` it is a managed (lifecycle) node, with iscm_node's transitions
+(:class:`~iscm_ros.node.managed.ManagedNode`): configure validates the parameters in
+force and creates the state and marker publishers; activate starts the tick timer;
+deactivate stops it; cleanup, shutdown and error processing release the publishers, the
+markers and the timeline.  The shaker is frozen while inactive: activation re-anchors its
+phase so that it resumes from the phase (and rate) of the last published sample, as if the
+pause had not happened.  /diagnostics is published in every state and names it.
+
+``drive.mode`` (docs/drives.md) picks what moves the corner: ``clock`` (the default, the
+shaker above) or ``joint_state``: no timer, one sample per accepted ``drive_joint_states``
+message (:class:`~iscm_ros.node.drive_input.DriveInput`,
+:class:`~iscm_ros.drives.corner_drive.CornerDrive`), stamped with its stamp.  The
+followed joint is the lower arm (a ride-height sensor: forward solve) or the strut (a
+damper potentiometer: closed-form inverse).  Until the lower-arm rate is known (the
+message's, else estimated) the velocities are left out: an empty JointState velocity, no
+``strut_velocity``.  With the joint_state drive, activate creates the subscription and a
+fresh drive (sample history and counts start again) and deactivate destroys it.  Every
+publisher and the drive subscription take ``qos_overrides.*`` (rclpy's
+``QoSOverridingOptions``).
 """
 
 from __future__ import annotations
@@ -37,19 +57,28 @@ import sys
 from typing import Any, NamedTuple, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult
+from iscm_ros.drives.timeout import Level
 from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC,
                                 MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME, MARKERS_TOPIC)
 from iscm_ros.kinematics import CrankTimeline
-from iscm_ros.node.diagnostics import (build_diagnostic_array, ERROR_RATE_FRACTION, RateMonitor,
+from iscm_ros.node.diagnostics import (build_diagnostic_array, DriveHealth, ERROR_RATE_FRACTION,
+                                       idle_status, LIFECYCLE_STATE_KEY, RateMonitor,
                                        RateStats, WARN_RATE_FRACTION)
+from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
+                                       qos_overrides_checked)
 from iscm_ros.node.macpherson_markers import MacPhersonMarkers
+from iscm_ros.node.managed import ManagedNode
 from iscm_ros.node.runtime import run
 from iscm_ros.node.state_publisher import StatePublisher
 from iscm_ros.parameters import ConfigError
-from iscm_ros.parameters.macpherson_node import (build_config, MacPhersonConfig, PARAMETERS,
-                                                 plain, SPECS, unknown_parameter_warnings)
+from iscm_ros.parameters.macpherson_node import (build_config, DRIVE_LIMIT_PARAMETERS,
+                                                 MacPhersonConfig, PARAMETERS, plain, SPECS,
+                                                 unknown_parameter_warnings)
 from iscm_ros.suspension import CornerState, MacPhersonCorner, SuspensionError
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterException
+from rclpy.lifecycle import LifecycleNodeMixin
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -83,6 +112,9 @@ class CornerSample(NamedTuple):
 #: CornerSample fields of JointState position and velocity, in joint order.
 JOINT_POSITION_FIELDS = ('lower_arm_angle', 'strut_top_angle', 'strut_length')
 JOINT_VELOCITY_FIELDS = ('lower_arm_velocity', 'strut_top_velocity', 'strut_velocity')
+#: Float64 topics that are time derivatives (left out until the rate is known); the rest,
+#: motion_ratio and camber_gain included (derivatives over the travel), are positions.
+FLOAT_TOPIC_ORDERS = {topic: int(topic == 'strut_velocity') for topic in MACPHERSON_FLOAT_TOPICS}
 
 
 def corner_sample(corner: MacPhersonCorner, design_camber: float, state: CornerState,
@@ -109,18 +141,30 @@ def _format(value: float, digits: int = 9) -> str:
 
 def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
                         stats: RateStats, guarded_samples: int,
-                        sample: Optional[CornerSample]) -> DiagnosticStatus:
+                        sample: Optional[CornerSample],
+                        lifecycle_state: Optional[str] = None,
+                        drive: Optional[DriveHealth] = None) -> DiagnosticStatus:
     """
     Judge the health of the node: ERROR without samples or below 50 % of the rate.
 
     WARN below 95 % or with guarded samples in the window (the thresholds of
     :mod:`iscm_ros.node.diagnostics`); ERROR when the last wheel travel lies outside
-    the travel range.  Reports the travel margins and the design values.
+    the travel range.  Reports the travel margins and the design values, and a managed
+    node's ``lifecycle_state`` ('active'; None for an unmanaged node).  A node following
+    ``drive_joint_states`` gives its ``drive``
+    (:func:`~iscm_ros.node.diagnostics.drive_health`): the input's age is judged instead
+    of the rate (WARN past ``drive.timeout``, ERROR past 3 times it) and the drive's
+    values (joint, age, accepted and refused counts) are added.
     """
     corner = config.corner
     rate = config.publish_rate
     errors, warnings = [], []
-    if stats.samples == 0:
+    if drive is not None:
+        if drive.level == Level.ERROR:
+            errors.append(drive.message)
+        elif drive.level == Level.WARN:
+            warnings.append(drive.message)
+    elif stats.samples == 0:
         errors.append(f'no sample published in the last {stats.window:.3g} s')
     elif stats.achieved_rate < ERROR_RATE_FRACTION * rate:
         errors.append(f'rate {stats.achieved_rate:.4g} Hz < {ERROR_RATE_FRACTION:.0%} of '
@@ -140,6 +184,9 @@ def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
         status.level, status.message = DiagnosticStatus.ERROR, '; '.join(errors + warnings)
     elif warnings:
         status.level, status.message = DiagnosticStatus.WARN, '; '.join(warnings)
+    elif drive is not None:
+        status.level = DiagnosticStatus.OK
+        status.message = f'following the drive at {stats.achieved_rate:.4g} Hz; {drive.message}'
     else:
         status.level = DiagnosticStatus.OK
         status.message = f'publishing at {stats.achieved_rate:.4g} Hz'
@@ -163,6 +210,10 @@ def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
         ('strut_length', 'm'), ('motion_ratio', '-'), ('camber_angle', 'rad'),
         ('camber_gain', 'rad/m'), ('half_track', 'm'), ('roll_center_height', 'm'),
         ('kingpin_inclination', 'rad'), ('scrub_radius', 'm'))]
+    if drive is not None:
+        values += drive.values
+    if lifecycle_state is not None:
+        values.append((LIFECYCLE_STATE_KEY, lifecycle_state))
     status.values = [KeyValue(key=key, value=value) for key, value in values]
     return status
 
@@ -179,59 +230,157 @@ def _descriptor(name: str) -> ParameterDescriptor:
     return descriptor
 
 
-class MacPhersonNode(Node):
-    """Publishes joint_states and the Float64 outputs of one MacPherson corner."""
+class MacPhersonNode(ManagedNode, Node):
+    """
+    Publishes joint_states and the Float64 outputs of one MacPherson corner.
+
+    A plain Node unless the read-only parameter ``managed`` is true: only then does it
+    initialise its lifecycle part (state machine and ``~/change_state`` services).
+    """
 
     def __init__(self, **kwargs: Any) -> None:
-        super().__init__(MACPHERSON_NODE_NAME, **kwargs)
+        Node.__init__(self, MACPHERSON_NODE_NAME, **kwargs)
         for warning in unknown_parameter_warnings(self._parameter_overrides):
             self.get_logger().warning(warning)
+        startup = {name: parameter.value for name, parameter in self._parameter_overrides.items()}
+        SPECS['managed'].check(startup.get('managed', False))
+        self.managed: bool = startup.get('managed', False)
         # The one validation of the start-up values, those rcl resolved, before declaring.
-        self._config = build_config(
-            {name: parameter.value for name, parameter in self._parameter_overrides.items()})
+        # A managed node reports a refusal at configure instead, and stays up.
+        self._config: Optional[MacPhersonConfig] = None
         self._validated: Optional[MacPhersonConfig] = None
-        self.declare_parameters('', [(spec.name, spec.default, _descriptor(spec.name))
-                                     for spec in PARAMETERS])
+        refusal = None
+        try:
+            config = build_config(startup)
+        except ConfigError as error:
+            if not self.managed:
+                raise
+            refusal = error
+        try:
+            self.declare_parameters('', [(spec.name, spec.default, _descriptor(spec.name))
+                                         for spec in PARAMETERS])
+        except ParameterException:
+            if refusal is None:
+                raise
+            # A double outside its descriptor range: no parameter can hold it.
+            raise refusal from None
         self._use_sim_time = self.get_parameter('use_sim_time').value
-        # The shaker's phase 2 pi f t as a crank angle: anchored, never integrated.
-        self._timeline = CrankTimeline(0.0, TWO_PI * self._config.drive.frequency, 0.0)
-        self._design_camber = self._config.corner.state(0.0).camber_angle
+        self._timeline: Optional[CrankTimeline] = None
         self._last_ns: Optional[int] = None
         self._last_sample: Optional[CornerSample] = None
         self.guarded_samples = 0
         self._rate_monitor = RateMonitor()
-        self._ticks_to_markers = 1
-
-        self._state_publisher = StatePublisher(
-            self, CornerSample._fields, self._config.joint_names, JOINT_POSITION_FIELDS,
-            JOINT_VELOCITY_FIELDS, MACPHERSON_FLOAT_TOPICS)
-        if not self._state_publisher.serialised:
-            self.get_logger().info('middleware encoding differs from CDR little endian: '
-                                   'publishing typed messages')
-        self._markers = MacPhersonMarkers(self._config.corner, self._config.frame_id)
-        self._marker_publisher = self.create_publisher(
-            MarkerArray, MARKERS_TOPIC,
-            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        self._diagnostics_publisher = self.create_publisher(
-            DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH))
+        self._timer = None
+        self._drive_input: Optional[DriveInput] = None
+        with qos_overrides_checked(DIAGNOSTICS_TOPIC):
+            self._diagnostics_publisher = self.create_publisher(
+                DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH),
+                qos_overriding_options=QOS_OVERRIDES)
         self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
                                                     self._publish_diagnostics)
-        self._timer = self.create_timer(1.0 / self._config.publish_rate, self._tick)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self.get_logger().info(self._describe())
+        if self.managed:
+            LifecycleNodeMixin.__init__(self)
+            self.get_logger().info('managed node: unconfigured, waiting for configure')
+        else:
+            self._create_outputs(config)
+            self._start_ticks()
         if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
             self.get_logger().info('use_sim_time is true: waiting for /clock')
 
     @property
-    def config(self) -> MacPhersonConfig:
-        """Return the parameter set in force."""
+    def config(self) -> Optional[MacPhersonConfig]:
+        """Return the parameter set in force (None while a managed node is unconfigured)."""
         return self._config
+
+    # --- outputs: what configure creates and cleanup releases -----------------------------
+    def _create_outputs(self, config: MacPhersonConfig) -> None:
+        # Every publisher made from here on is an output (StatePublisher keeps only their
+        # publish methods): cleanup destroys them all, also after a failure half-way.
+        self._publishers_before_outputs = set(self.publishers)
+        self._config = config
+        # The shaker's phase 2 pi f t as a crank angle: anchored, never integrated.  The
+        # joint_state drive has no timeline.
+        self._timeline = None if config.joint_drive.mode == 'joint_state' else CrankTimeline(
+            0.0, TWO_PI * config.drive.frequency, 0.0)
+        self._design_camber = config.corner.state(0.0).camber_angle
+        self._last_ns = None
+        self._last_sample = None
+        self._ticks_to_markers = 1
+        with qos_overrides_checked('the state topics'):
+            self._state_publisher = StatePublisher(
+                self, CornerSample._fields, config.joint_names, JOINT_POSITION_FIELDS,
+                JOINT_VELOCITY_FIELDS, MACPHERSON_FLOAT_TOPICS,
+                qos_overriding_options=QOS_OVERRIDES,
+                float_orders=[FLOAT_TOPIC_ORDERS[topic] for topic in MACPHERSON_FLOAT_TOPICS])
+        if not self._state_publisher.serialised:
+            self.get_logger().info('middleware encoding differs from CDR little endian: '
+                                   'publishing typed messages')
+        self._markers = MacPhersonMarkers(config.corner, config.frame_id)
+        with qos_overrides_checked(MARKERS_TOPIC):
+            self._marker_publisher = self.create_publisher(
+                MarkerArray, MARKERS_TOPIC,
+                QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL),
+                qos_overriding_options=QOS_OVERRIDES)
+        self.get_logger().info(self._describe())
+
+    def _release_outputs(self) -> None:
+        self._stop_ticks()
+        if self._config is None:
+            return
+        for publisher in [p for p in self.publishers
+                          if p not in self._publishers_before_outputs]:
+            self.destroy_publisher(publisher)
+        self._state_publisher = None
+        self._markers = self._marker_publisher = None
+        self._config = self._timeline = None
+
+    def _start_ticks(self) -> None:
+        """Start publishing: the tick timer, or (joint_state) the drive subscription."""
+        config = self._config
+        follow = config.joint_drive
+        if follow.mode != 'joint_state':
+            self._timer = self.create_timer(1.0 / config.publish_rate, self._tick)
+            return
+        corner_drive = CornerDrive(config.corner, follow.role, follow.joint, follow.timeout,
+                                   follow.cutoff_frequency, follow.max_rate,
+                                   start_ns=self.get_clock().now().nanoseconds)
+        self._drive_input = DriveInput(self, corner_drive, self._follow)
+
+    def _stop_ticks(self) -> None:
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        if self._drive_input is not None:
+            self._drive_input.destroy()
+            self._drive_input = None
+
+    # --- lifecycle hooks (managed only; the transitions are ManagedNode's) -----------------
+    def _config_in_force(self) -> MacPhersonConfig:
+        return build_config(self._values_in_force())
+
+    def _resume(self) -> None:
+        timeline = self._timeline
+        if timeline is not None and timeline.started and self._last_ns is not None:
+            # Carry the phase of the last sample to now: the shaker does not jump the pause.
+            now_ns = self.get_clock().now().nanoseconds
+            timeline.reanchor(now_ns, self._last_ns)
+            self._last_ns = now_ns
+        self._rate_monitor.reset()
+        self._start_ticks()
 
     def _describe(self) -> str:
         config = self._config
-        corner, drive = config.corner, config.drive
+        corner, drive, follow = config.corner, config.drive, config.joint_drive
+        if follow.mode == 'joint_state':
+            motion = (f'drive joint_state: {follow.joint} ({follow.role}) on '
+                      f'drive_joint_states, timeout {follow.timeout} s, cutoff '
+                      f'{follow.cutoff_frequency} Hz, max_rate {follow.max_rate} /s')
+        else:
+            motion = (f'shaker {drive.offset} m + {drive.amplitude} m sin(2 pi '
+                      f'{drive.frequency} Hz t); publish_rate={config.publish_rate} Hz')
         return (f'configured: {corner.hardpoints.side} corner, '
                 f'ground_length={corner.ground_length:.6g} m, '
                 f'crank_length={corner.crank_length:.6g} m, '
@@ -239,15 +388,17 @@ class MacPhersonNode(Node):
                 f'assembly_branch={corner.assembly_branch}; wheel_travel '
                 f'[{corner.wheel_travel_range[0]:.6g}, {corner.wheel_travel_range[1]:.6g}] m, '
                 f'strut_length [{corner.strut_length_range[0]:.6g}, '
-                f'{corner.strut_length_range[1]:.6g}] m; shaker {drive.offset} m + '
-                f'{drive.amplitude} m sin(2 pi {drive.frequency} Hz t); '
-                f'publish_rate={config.publish_rate} Hz')
+                f'{corner.strut_length_range[1]:.6g}] m; {motion}')
 
     # --- parameters -----------------------------------------------------------------------
     def _values_in_force(self) -> dict[str, Any]:
         return {name: plain(self.get_parameter(name).value) for name in SPECS}
 
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        # rclpy declares (and checks) its own qos_overrides.* when a publisher is made.
+        parameters = [p for p in parameters if not is_qos_override(p.name)]
+        if not parameters:
+            return SetParametersResult(successful=True)
         self._validated = None
         values = self._values_in_force()
         values.update({parameter.name: parameter.value for parameter in parameters})
@@ -263,23 +414,37 @@ class MacPhersonNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, parameters: list[Parameter]) -> None:
-        old = self._config
+        changed = {p.name for p in parameters if not is_qos_override(p.name)}
+        if not changed:
+            return  # rclpy's qos_overrides.*, declared while creating a publisher
         # rclpy applies exactly the set _validate_parameters has just accepted.
-        self._config = self._validated or build_config(self._values_in_force())
-        self._validated = None
+        validated, self._validated = self._validated, None
+        old = self._config
+        if old is None:
+            return  # a managed node, unconfigured: configure reads the values in force
+        self._config = validated or build_config(self._values_in_force())
         corner = self._config.corner
         if (corner.hardpoints, corner.travel) != (old.corner.hardpoints, old.corner.travel):
             self._markers = MacPhersonMarkers(corner, self._config.frame_id)
             self._design_camber = corner.state(0.0).camber_angle
             self._ticks_to_markers = 1
-        if self._config.drive.frequency != old.drive.frequency:
+            if self._drive_input is not None:
+                self._drive_input.drive.set_corner(corner)
+        follow = self._config.joint_drive
+        if self._drive_input is not None and changed & set(DRIVE_LIMIT_PARAMETERS):
+            self._drive_input.drive.set_limits(follow.timeout, follow.cutoff_frequency,
+                                               follow.max_rate)
+        if self._timeline is not None and self._config.drive.frequency != old.drive.frequency:
             # Re-anchor now: the phase stays continuous, the new frequency applies from here.
+            # Inactive, the shaker is frozen at the last tick: re-anchor there instead.
             now_ns = self.get_clock().now().nanoseconds
+            if self._timer is None and self._last_ns is not None:
+                now_ns = self._last_ns
             self._timeline.reanchor(now_ns, now_ns,
                                     velocity=TWO_PI * self._config.drive.frequency)
-        if self._config.publish_rate != old.publish_rate:
-            self.destroy_timer(self._timer)
-            self._timer = self.create_timer(1.0 / self._config.publish_rate, self._tick)
+        if self._config.publish_rate != old.publish_rate and self._timer is not None:
+            self._stop_ticks()
+            self._start_ticks()
         self.get_logger().info(self._describe())
 
     # --- the tick -------------------------------------------------------------------------
@@ -319,18 +484,51 @@ class MacPhersonNode(Node):
         self._last_sample = sample
         self._state_publisher.publish(now_ns, sample)
         self._rate_monitor.tick(now_ns)
-        if config.marker_divider:
+        self._publish_markers(now_ns, sample)
+
+    def _follow(self, result: CornerDriveResult, receipt_ns: int) -> None:
+        """Publish one accepted drive sample, stamped with its own stamp."""
+        accepted = result.corner
+        corner, state = self._config.corner, accepted.state
+        velocity = accepted.lower_arm_velocity
+        travel_velocity = 0.0 if velocity is None else velocity * corner.wheel_travel_rate(
+            state.lower_arm_angle)
+        sample = corner_sample(corner, self._design_camber, state, travel_velocity)
+        if not is_publishable(sample, state.wheel_travel):
+            self.guarded_samples += 1
+            self._rate_monitor.guard(receipt_ns)
+            self.get_logger().warning(
+                f'guarded an invalid sample ({self.guarded_samples} so far): {sample}',
+                throttle_duration_sec=5.0)
+            return
+        self._last_sample = sample
+        if velocity is None:  # the positions only, until the rate is known
+            self._state_publisher.publish_known(accepted.stamp_ns, sample, 0)
+        else:
+            self._state_publisher.publish(accepted.stamp_ns, sample)
+        self._rate_monitor.tick(receipt_ns)
+        self._publish_markers(accepted.stamp_ns, sample)
+
+    def _publish_markers(self, stamp_ns: int, sample: CornerSample) -> None:
+        divider = self._config.marker_divider
+        if divider:
             self._ticks_to_markers -= 1
             if self._ticks_to_markers <= 0:
-                self._ticks_to_markers = config.marker_divider
-                self._marker_publisher.publish(self._markers.update(sample, now_ns))
+                self._ticks_to_markers = divider
+                self._marker_publisher.publish(self._markers.update(sample, stamp_ns))
 
     def _publish_diagnostics(self) -> None:
         now_ns = self.get_clock().now().nanoseconds
-        stats = self._rate_monitor.stats(now_ns, self._config.publish_rate)
-        status = build_corner_status(f'{self.get_name()}: corner kinematics',
-                                     self.get_fully_qualified_name(), self._config, stats,
-                                     self.guarded_samples, self._last_sample)
+        name = f'{self.get_name()}: corner kinematics'
+        state = self.lifecycle_state
+        if state in (None, 'active'):
+            stats = self._rate_monitor.stats(now_ns, self._config.publish_rate)
+            drive = None if self._drive_input is None else self._drive_input.health(now_ns)
+            status = build_corner_status(name, self.get_fully_qualified_name(), self._config,
+                                         stats, self.guarded_samples, self._last_sample,
+                                         lifecycle_state=state, drive=drive)
+        else:
+            status = idle_status(name, self.get_fully_qualified_name(), state, self._refusal)
         self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
 
 

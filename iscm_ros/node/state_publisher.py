@@ -22,17 +22,24 @@ intended messages, typed messages otherwise.  The state is any tuple of floats w
 entries are named (a NamedTuple such as :class:`~iscm_ros.kinematics.MechanismState`), so
 another node reuses it with its own joints and topics.  Public rclpy API only:
 ``Publisher.publish`` takes bytes as well as messages.
+
+A driven node knows the velocities and accelerations of its first samples only once they
+are estimated: :meth:`StatePublisher.publish_known` leaves out what is not known yet
+(each Float64 topic has a derivative order, ``float_orders``).  ``qos_overriding_options``
+makes the QoS of every publisher overridable by the ``qos_overrides.*`` parameters.
 """
 
 from __future__ import annotations
 
+from copy import copy
 from operator import itemgetter
-from typing import Callable, Sequence
+from typing import Callable, Optional, Sequence
 
 from iscm_ros.interface import JOINT_STATES_TOPIC, STATE_QOS_DEPTH
 from iscm_ros.node.cdr import joint_state_packer, pack_float64, packers_agree
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -73,6 +80,11 @@ class StatePublisher:
         The state field of each joint's position and velocity, in joint order.
     float_topics:
         Float64 topics, each carrying the state field of the same name.
+    qos_overriding_options:
+        rclpy's QoS overriding options of every publisher (None: not overridable).
+    float_orders:
+        Time-derivative order of each Float64 topic (0 position, 1 velocity,
+        2 acceleration) for :meth:`publish_known`; None: all 0.
 
     Attributes
     ----------
@@ -85,9 +97,14 @@ class StatePublisher:
     def __init__(self, node: Node, state_fields: Sequence[str], joint_names: Sequence[str],
                  position_fields: Sequence[str], velocity_fields: Sequence[str],
                  float_topics: Sequence[str], joint_states_topic: str = JOINT_STATES_TOPIC,
-                 qos: QoSProfile = STATE_QOS) -> None:
+                 qos: QoSProfile = STATE_QOS,
+                 qos_overriding_options: Optional[QoSOverridingOptions] = None,
+                 float_orders: Optional[Sequence[int]] = None) -> None:
         if not len(joint_names) == len(position_fields) == len(velocity_fields):
             raise ValueError('one position and one velocity field per joint name')
+        self._float_orders = tuple(float_orders or (0,) * len(float_topics))
+        if len(self._float_orders) != len(float_topics):
+            raise ValueError('one derivative order per Float64 topic')
         self._positions = _getter(_indices(state_fields, position_fields))
         self._velocities = _getter(_indices(state_fields, velocity_fields))
         float_indices = _indices(state_fields, float_topics)
@@ -97,10 +114,13 @@ class StatePublisher:
         self._joint_state = JointState(name=list(joint_names))
         self._float_messages = [Float64() for _ in float_topics]
         # Bound methods, looked up once: a tick calls them 1 + len(float_topics) times.
+        # rclpy writes a topic's overrides into the profile it is given: one copy each.
+        options = {'qos_overriding_options': qos_overriding_options}
         self._publish_joint_state = node.create_publisher(
-            JointState, joint_states_topic, qos).publish
-        self._publish_floats = [(node.create_publisher(Float64, topic, qos).publish, index)
-                                for topic, index in zip(float_topics, float_indices)]
+            JointState, joint_states_topic, copy(qos), **options).publish
+        self._publish_floats = [
+            (node.create_publisher(Float64, topic, copy(qos), **options).publish, index)
+            for topic, index in zip(float_topics, float_indices)]
 
     def publish(self, stamp_ns: int, state: Sequence[float]) -> None:
         """Publish ``state`` on every topic, the JointState stamped ``stamp_ns`` [ns]."""
@@ -119,3 +139,22 @@ class StatePublisher:
         for message, (publish, index) in zip(self._float_messages, self._publish_floats):
             message.data = state[index]
             publish(message)
+
+    def publish_known(self, stamp_ns: int, state: Sequence[float], order: int) -> None:
+        """
+        Publish the fields of ``state`` known up to time-derivative ``order`` (typed messages).
+
+        ``order`` 0: the positions, an empty JointState velocity and only the order-0 Float64
+        topics; 1 adds the velocities; 2 is all of :meth:`publish`.
+        """
+        joint_state = self._joint_state
+        joint_state.header.stamp.sec, joint_state.header.stamp.nanosec = divmod(
+            stamp_ns, 1_000_000_000)
+        joint_state.position = self._positions(state)
+        joint_state.velocity = self._velocities(state) if order >= 1 else ()
+        self._publish_joint_state(joint_state)
+        for message, (publish, index), topic_order in zip(
+                self._float_messages, self._publish_floats, self._float_orders):
+            if topic_order <= order:
+                message.data = state[index]
+                publish(message)

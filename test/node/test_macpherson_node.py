@@ -16,132 +16,29 @@
 
 import math
 import os
-import shutil
-import sys
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
-from helpers import angle_difference
 from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
                                 MACPHERSON_NODE_NAME)
 from iscm_ros.node.diagnostics import RateStats
 from iscm_ros.node.macpherson_node import build_corner_status, corner_sample, is_publishable
 from iscm_ros.parameters import ConfigError, load_parameter_file
 from iscm_ros.parameters.macpherson_node import build_config, DEFAULT_HARDPOINTS, SPECS
-from iscm_ros.suspension import HARDPOINT_NAMES, MacPhersonCorner
+from iscm_ros.suspension import HARDPOINT_NAMES
+from macpherson_harness import (AMPLITUDE, assert_floats_are_the_library,
+                                assert_joint_states_are_the_corner_on_the_shaker, CONFIG,
+                                corner_node, executable, file_config, FREQUENCY, FRONT_AXLE,
+                                LATCHED, matches_corner, OFFSET, shaker_phase, subscribe_all)
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import (get_parameters, Listener, NodeProcess, REPO, run_node_to_exit,
-                         set_parameters, stamp_ns)
+from rclpy.qos import QoSProfile
+from ros_harness import (get_parameters, Listener, REPO, run_node_to_exit, set_parameters,
+                         stamp_ns)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
 
 pytestmark = pytest.mark.ros
-
-CONFIG = os.path.join(REPO, 'config', 'macpherson.yaml')
-FRONT_AXLE = os.path.join(REPO, 'config', 'front_axle.yaml')
-#: The three shaker parameters of config/macpherson.yaml.
-OFFSET, AMPLITUDE, FREQUENCY = 0.0, 0.05, 1.5
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-def executable() -> list[str]:
-    """Return the installed ``macpherson_node`` console script (as a user runs it)."""
-    found = shutil.which(MACPHERSON_NODE_NAME) or shutil.which(
-        MACPHERSON_NODE_NAME, path=os.path.dirname(sys.executable))
-    if found is None:
-        raise RuntimeError('macpherson_node is not installed: run scripts/setup_venv.sh')
-    return [found]
-
-
-def corner_node(domain: int, **kwargs) -> NodeProcess:
-    kwargs.setdefault('params_file', CONFIG)
-    return NodeProcess(domain, executable=executable(), **kwargs)
-
-
-def file_config(path: str, namespace: str = '/'):
-    return build_config(load_parameter_file(path, node_name=MACPHERSON_NODE_NAME,
-                                            namespace=namespace))
-
-
-def subscribe_all(listener: Listener, namespace: str) -> None:
-    listener.subscribe(f'{namespace}/joint_states', JointState)
-    for topic in MACPHERSON_FLOAT_TOPICS:
-        listener.subscribe(f'{namespace}/{topic}', Float64)
-
-
-def matches_corner(message: JointState, corner: MacPhersonCorner, design_camber: float,
-                   tolerance: float = 1e-12) -> bool:
-    """Whether one JointState is ``corner`` at its own lower-arm angle."""
-    angle, strut_angle, strut_length = message.position
-    low, high = corner.lower_arm_angle_range
-    if not low <= angle <= high:
-        return False
-    state = corner.state(angle)
-    return (abs(strut_length - state.strut_length) <= tolerance
-            and abs(strut_angle - (design_camber - state.camber_angle)) <= tolerance)
-
-
-def shaker_phase(message: JointState, corner: MacPhersonCorner, frequency: float):
-    """Return (wheel travel, phase of the sine or None when it is not on this sine)."""
-    angle = message.position[0]
-    state = corner.state(angle)
-    travel_rate = message.velocity[0] * corner.wheel_travel_rate(angle)
-    # (x - offset)^2 + (x' / 2 pi f)^2 = amplitude^2 on a sine of amplitude A.
-    sine = (state.wheel_travel - OFFSET) / AMPLITUDE
-    cosine = travel_rate / (2.0 * math.pi * frequency * AMPLITUDE)
-    on_sine = math.hypot(sine, cosine) == pytest.approx(1.0, abs=1e-9)
-    return state.wheel_travel, math.atan2(sine, cosine) if on_sine else None
-
-
-def assert_joint_states_are_the_corner_on_the_shaker(messages, corner, frequency=FREQUENCY):
-    """Positions are the library's; velocities follow the sine of the shaker, phase exact."""
-    design_camber = corner.state(0.0).camber_angle
-    phases = []
-    for message in messages:
-        assert list(message.name) == list(MACPHERSON_JOINT_NAMES)
-        assert matches_corner(message, corner, design_camber), message
-        angle = message.position[0]
-        state = corner.state(angle)
-        travel_rate = message.velocity[0] * corner.wheel_travel_rate(angle)
-        assert message.velocity[1] == pytest.approx(-state.camber_gain * travel_rate,
-                                                    rel=1e-9, abs=1e-12)
-        assert message.velocity[2] == pytest.approx(-state.motion_ratio * travel_rate,
-                                                    rel=1e-9, abs=1e-12)
-        phase = shaker_phase(message, corner, frequency)[1]
-        assert phase is not None, message
-        phases.append(phase)
-    for (earlier, phase0), (later, phase1) in zip(zip(messages, phases),
-                                                  zip(messages[1:], phases[1:])):
-        dt = (stamp_ns(later) - stamp_ns(earlier)) * 1e-9
-        advance = angle_difference(phase1, phase0)
-        assert angle_difference(advance, 2.0 * math.pi * frequency * dt) == pytest.approx(
-            0.0, abs=1e-8)
-
-
-def assert_floats_are_the_library(floats: dict, joint_states, corner: MacPhersonCorner):
-    """Every Float64 value equals the library at the published wheel travel (1e-12)."""
-    travels = floats['wheel_travel']
-    assert len(travels) >= 50
-    expected = [corner.state_at_wheel_travel(travel) for travel in travels]
-    strut_velocities = {m.position[2]: m.velocity[2] for m in joint_states}
-    for topic, values in floats.items():
-        assert len(values) >= 50, topic
-        if topic == 'strut_velocity':
-            # The velocity of the strut joint of the same tick (matched by strut length).
-            matched = [value for value in values if value in strut_velocities.values()]
-            assert len(matched) >= len(values) - 20, topic
-            continue
-        series = [getattr(state, topic) for state in expected]
-        # The streams are the same ticks; a topic may have started a few ticks apart.
-        offset = min(range(len(series)), key=lambda i: abs(series[i] - values[0]))
-        overlap = list(zip(series[offset:], values))
-        assert len(overlap) >= 30, topic
-        for want, got in overlap:
-            assert got == pytest.approx(want, abs=1e-12), topic
 
 
 # --- the parameter table (ROS-free) -----------------------------------------------------
@@ -427,7 +324,7 @@ def test_readme_lists_every_parameter_and_topic():
     for name, spec in SPECS.items():
         default = spec.default
         shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
-                 else str(default))
+                 else str(default).lower() if isinstance(default, bool) else str(default))
         assert f'| `{name}` | ' in section and f'| `{shown}` |' in section, name
     for topic in ('joint_states',) + MACPHERSON_FLOAT_TOPICS + ('mechanism_markers',):
         assert f'| `{topic}` | ' in section, topic
