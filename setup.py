@@ -31,11 +31,11 @@ data_files = [
     ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
     ('share/' + package_name, ['package.xml']),
 ]
-for target, pattern in (
-    ('config', 'config/*.yaml'),
-    ('launch', 'launch/*.launch.py'),
+for target, patterns in (
+    ('config', ('config/*.yaml', 'config/*.csv')),
+    ('launch', ('launch/*.launch.py',)),
 ):
-    matches = _files(pattern)
+    matches = sorted(path for pattern in patterns for path in _files(pattern))
     if matches:
         data_files.append((os.path.join('share', package_name, target), matches))
 
@@ -43,7 +43,8 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=find_packages(include=[package_name, package_name + '.*']),
-    package_data={package_name: ['py.typed']},
+    # floor.c: the C reference publisher iscm-bench compiles at bench time.
+    package_data={package_name: ['py.typed', 'tools/bench/floor.c']},
     data_files=data_files,
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
     install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml'],
@@ -74,6 +75,7 @@ setup(
             'iscm-urdf = iscm_ros.tools.urdf:main',
             'macpherson-urdf = iscm_ros.tools.macpherson_urdf:main',
             'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
+            'iscm-replay = iscm_ros.tools.replay:main',
         ],
     },
 )

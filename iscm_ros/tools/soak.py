@@ -13,11 +13,23 @@
 # limitations under the License.
 
 """
-Soak: iscm_node at 1 kHz for a long run, its memory sampled to show whether it stays flat.
+Soak: a node at a high rate for a long run, its memory sampled to show whether it stays flat.
 
-The node runs in its own process (``iscm_node.main``, unchanged) on a random localhost-only
-``ROS_DOMAIN_ID``; this process subscribes to all seven state topics (raw, nothing
-deserialised) and, every ``sample_period`` seconds, records
+Three targets (``--soak-node``, ``--soak-drive-flood``; :data:`TARGETS`):
+
+* ``iscm_node``: its fixed loop, ``publish_rate`` ticks a second on the node clock;
+* ``macpherson_node``: its shaker-rig loop, the same way;
+* ``iscm_node_flood``: iscm_node with ``drive.mode:=joint_state`` on the crank joint, driven
+  by a JointState flood on ``drive_joint_states`` (default 10 kHz) from an
+  :mod:`iscm-replay <iscm_ros.tools.replay>` process playing one crank revolution a second
+  in a loop, every sample stamped on the flood's grid.  The node publishes once per
+  accepted sample, stamped with its stamp, so the gaps in its output stamps count the
+  input samples it never published (dropped by its depth-1 subscription, or refused).
+
+The node runs in its own process (its ``main``, unchanged) on a random localhost-only
+``ROS_DOMAIN_ID``; this process subscribes to all its state topics (raw, nothing
+deserialised; the topic lists are :mod:`iscm_ros.interface`'s) and, every
+``sample_period`` seconds, records
 
 * RSS of the node process (``VmRSS`` of ``/proc/<pid>/status``);
 * the node's Python heap: the node process is started with ``-X tracemalloc`` and a reporter
@@ -26,7 +38,7 @@ deserialised) and, every ``sample_period`` seconds, records
   unchanged; tracemalloc's own tables (``tracemalloc.get_tracemalloc_memory()``) are
   recorded too, as they are part of the traced process's RSS;
 * JointState messages received and missed ticks: gaps in the JointState stamps longer
-  than one period, counted in periods;
+  than one period (of ``publish_rate``, or of the flood), counted in periods;
 * CPU of the node process (utime + stime of ``/proc/<pid>/stat``, all its threads).
 
 After the warm-up the slopes are Theil-Sen estimates (the median of the pairwise slopes:
@@ -36,7 +48,7 @@ largest growths between them, by source line, are reported.
 
 Tracing has a price: every allocation is recorded, so the traced node takes more CPU,
 misses more ticks on a busy machine, and its RSS carries tracemalloc's tables.
-``trace_heap=False`` (``--rss-only``) runs the installed ``iscm_node`` as users start it,
+``trace_heap=False`` (``--rss-only``) runs the installed node as users start it,
 for the RSS, CPU and missed ticks a user gets; the traced run is for the heap.
 """
 
@@ -44,6 +56,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass, field
+import importlib
 import json
 import math
 import os
@@ -54,13 +67,17 @@ import tempfile
 import threading
 import time
 import tracemalloc
-from typing import Any, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
-from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, MAX_PUBLISH_RATE, STATE_TOPICS
+from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC,
+                                MACPHERSON_FLOAT_TOPICS, MAX_PUBLISH_RATE)
 from iscm_ros.tools.bench.cpu import process_cpu_seconds
+from iscm_ros.tools.bench.files import node_command
 from iscm_ros.tools.bench.node_run import stop_process
 from iscm_ros.tools.bench.recorder import check_stamp_offset, stamp_of
-from iscm_ros.tools.ros_env import find_node_executable, isolated_environment, random_domain_id
+from iscm_ros.tools.bench.suspension import macpherson_command
+from iscm_ros.tools.recording import Recording, write_recording
+from iscm_ros.tools.ros_env import isolated_environment, random_domain_id
 import numpy as np
 
 #: Environment of the traced node process: where it appends its heap samples, how often.
@@ -71,6 +88,42 @@ SNAPSHOT_SIGNAL = signal.SIGUSR1
 #: Most samples a slope is estimated from (Theil-Sen costs O(n^2)).
 _SLOPE_POINTS = 600
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+#: Default input rate of the JointState flood [Hz] (issue 11: "a 10 kHz flood").
+FLOOD_RATE_HZ = 10000.0
+#: The flood turns the crank once a second: one revolution, looped without a seam.
+FLOOD_REVOLUTION_S = 1.0
+
+
+@dataclass(frozen=True)
+class SoakTarget:
+    """What a soak starts and listens to: a node, its topics, its drive."""
+
+    name: str
+    node_module: str
+    float_topics: tuple[str, ...]
+    installed_command: Callable[[], list[str]]
+    #: ``-p name:=value`` of the node besides ``publish_rate``.
+    parameters: tuple[tuple[str, str], ...] = ()
+    #: The JointState name a flood on ``drive_joint_states`` drives (None: the node's clock).
+    flood_joint: Optional[str] = None
+
+    @property
+    def topics(self) -> tuple[str, ...]:
+        """Return the state topics of one tick, JointState first."""
+        return (JOINT_STATES_TOPIC,) + self.float_topics
+
+
+ISCM_TARGET = SoakTarget('iscm_node', 'iscm_ros.node.iscm_node', FLOAT_TOPICS, node_command)
+TARGETS = {target.name: target for target in (
+    ISCM_TARGET,
+    SoakTarget('macpherson_node', 'iscm_ros.node.macpherson_node', MACPHERSON_FLOAT_TOPICS,
+               macpherson_command),
+    SoakTarget('iscm_node_flood', ISCM_TARGET.node_module, FLOAT_TOPICS, node_command,
+               parameters=(('drive.mode', 'joint_state'), ('drive.joint', DEFAULT_JOINT_NAMES[0])),
+               flood_joint=DEFAULT_JOINT_NAMES[0]),
+)}
+#: The targets ``--soak-node`` names (the flood is ``--soak-drive-flood``).
+NODE_TARGETS = ('iscm_node', 'macpherson_node')
 
 
 # --- inside the traced node process ---------------------------------------------------------
@@ -121,30 +174,43 @@ class HeapReporter(threading.Thread):
         os.replace(self._path + '.top.part', self._path + '.top')  # seen whole or not at all
 
 
-def node_with_heap_reports() -> int:
-    """Run ``iscm_node.main`` (arguments from ``sys.argv``) with a :class:`HeapReporter`."""
+def node_with_heap_reports(node_module: str = ISCM_TARGET.node_module) -> int:
+    """Run ``node_module.main`` (arguments from ``sys.argv``) with a :class:`HeapReporter`."""
     if not tracemalloc.is_tracing():
         tracemalloc.start()
     reporter = HeapReporter(os.environ[HEAP_REPORT_ENV],
                             float(os.environ.get(HEAP_PERIOD_ENV, '1.0')))
     signal.signal(SNAPSHOT_SIGNAL, reporter.request_snapshot)
     reporter.start()
-    from iscm_ros.node.iscm_node import main
-    return main()
+    return importlib.import_module(node_module).main()
 
 
-def traced_node_command(frames: int = 1) -> list[str]:
-    """Return the command of a node process traced by tracemalloc (``frames`` deep)."""
+def traced_node_command(frames: int = 1, target: SoakTarget = ISCM_TARGET) -> list[str]:
+    """Return the command of ``target``'s node traced by tracemalloc (``frames`` deep)."""
     return [sys.executable, '-X', f'tracemalloc={frames}', '-c',
             'import sys; from iscm_ros.tools.soak import node_with_heap_reports; '
-            'sys.exit(node_with_heap_reports())']
+            f'sys.exit(node_with_heap_reports({target.node_module!r}))']
+
+
+def flood_recording(rate_hz: float) -> Recording:
+    """Return one crank revolution in :data:`FLOOD_REVOLUTION_S` sampled at ``rate_hz``."""
+    count = max(2, round(rate_hz * FLOOD_REVOLUTION_S))
+    steps = np.arange(count, dtype=np.float64)
+    return Recording('crank_angle', steps / rate_hz, steps * (2.0 * math.pi / count))
+
+
+def flood_command(path: str, joint: str, wait_s: float) -> list[str]:
+    """Return the command of the flood: ``iscm-replay`` of ``path``, looped."""
+    return [sys.executable, '-m', 'iscm_ros.tools.replay', path, '--joint', joint, '--loop',
+            '--wait-subscribers', repr(wait_s)]
 
 
 # --- in this process -------------------------------------------------------------------------
 class StreamCounter:
-    """Raw subscriptions to the seven state topics on their own context and thread."""
+    """Raw subscriptions to a node's state topics on their own context and thread."""
 
-    def __init__(self, domain_id: int, rate_hz: float) -> None:
+    def __init__(self, domain_id: int, rate_hz: float,
+                 float_topics: Sequence[str] = FLOAT_TOPICS) -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.experimental import EventsExecutor
@@ -159,7 +225,8 @@ class StreamCounter:
                    signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
         self.node = rclpy.create_node('iscm_soak_counter', context=self.context)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self.counts = [0] * len(STATE_TOPICS)
+        self.topics = (JOINT_STATES_TOPIC,) + tuple(float_topics)
+        self.counts = [0] * len(self.topics)
         self.missed_ticks = 0
         self.first_joint_state: Optional[bytes] = None
         self._last_stamp_ns: Optional[int] = None
@@ -175,7 +242,7 @@ class StreamCounter:
             self.counts[0] += 1
 
         self.node.create_subscription(JointState, JOINT_STATES_TOPIC, joint_state, qos, raw=True)
-        for index, topic in enumerate(FLOAT_TOPICS, start=1):
+        for index, topic in enumerate(float_topics, start=1):
             def count(data: bytes, index: int = index) -> None:
                 self.counts[index] += 1
             self.node.create_subscription(Float64, topic, count, qos, raw=True)
@@ -193,7 +260,7 @@ class StreamCounter:
 
     def restart(self) -> None:
         """Count from zero (after the warm-up); the next gap is measured from the last stamp."""
-        self.counts = [0] * len(STATE_TOPICS)
+        self.counts = [0] * len(self.topics)
         self.missed_ticks = 0
 
     def close(self) -> None:
@@ -274,6 +341,14 @@ class SoakResult:
     rate_hz: float
     warmup_s: float
     command: list[str]
+    node: str = ISCM_TARGET.name
+    #: Input rate of the JointState flood [Hz] (None: the node's clock drives it).
+    flood_rate_hz: Optional[float] = None
+    #: The flood's own summary line (rows published, how late).
+    flood_summary: str = ''
+    topics: list[str] = field(default_factory=lambda: list(ISCM_TARGET.topics))
+    #: The machine's 1, 5 and 15 min load averages at the end of the measurement.
+    load_average: tuple[float, float, float] = (math.nan, math.nan, math.nan)
     samples: list[SoakSample] = field(default_factory=list)
     topic_messages: dict[str, int] = field(default_factory=dict)
     top_growth: list[dict[str, Any]] = field(default_factory=list)
@@ -318,8 +393,12 @@ class SoakResult:
 
     def to_dict(self) -> dict[str, Any]:
         """Return everything as JSON-ready data, slopes included."""
-        return {'seconds': self.seconds, 'rate_hz': self.rate_hz, 'warmup_s': self.warmup_s,
-                'command': self.command, 'error': self.error,
+        return {'node': self.node, 'seconds': self.seconds, 'rate_hz': self.rate_hz,
+                'warmup_s': self.warmup_s, 'flood_rate_hz': self.flood_rate_hz,
+                'flood_summary': self.flood_summary, 'topics': self.topics,
+                'load_average': list(self.load_average),
+                'command': self.command,
+                'error': self.error,
                 'rss_slope_kib_per_h': self.rss_slope_kib_per_h,
                 'heap_slope_bytes_per_s': self.heap_slope_bytes_per_s,
                 'messages': self.messages, 'missed_ticks': self.missed_ticks,
@@ -329,10 +408,13 @@ class SoakResult:
                 'stderr_tail': self.stderr_tail}
 
 
-def _sleep_until(deadline: float, process: subprocess.Popen) -> None:
+def _sleep_until(deadline: float, process: subprocess.Popen,
+                 flood: Optional[subprocess.Popen] = None) -> None:
     while (left := deadline - time.monotonic()) > 0.0:
         if process.poll() is not None:
             raise RuntimeError(f'the node exited during the soak ({process.returncode})')
+        if flood is not None and flood.poll() is not None:
+            raise RuntimeError(f'the flood exited during the soak ({flood.returncode})')
         time.sleep(min(left, 0.2))
 
 
@@ -348,31 +430,35 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
              sample_period: float = 1.0, trace_heap: bool = True, top_frames: bool = False,
              frames: int = 1, command: Optional[Sequence[str]] = None,
              params_file: Optional[str] = None, start_timeout: float = 30.0,
-             warmup_messages: int = 0) -> SoakResult:
+             warmup_messages: int = 0, target: SoakTarget = ISCM_TARGET) -> SoakResult:
     """
-    Run iscm_node at ``rate_hz`` for ``warmup_s`` + ``seconds`` with a subscriber; sample it.
+    Run ``target`` for ``warmup_s`` + ``seconds`` with a subscriber; sample it.
 
-    The warm-up lasts ``warmup_s`` and until ``warmup_messages`` JointStates have arrived
-    (e.g. until a buffer of the node that fills per tick is full, on a slow machine too).
+    ``rate_hz`` is the node's ``publish_rate``, or for a target driven by a flood
+    (``target.flood_joint``) the flood's input rate (the node's ``publish_rate`` is then
+    left as configured).  The warm-up lasts ``warmup_s`` and until ``warmup_messages``
+    JointStates have arrived (e.g. until a buffer of the node that fills per tick is full,
+    on a slow machine too).
 
     ``frames`` is the depth of the call stacks tracemalloc records (the top growth is
     grouped by stack when > 1).  ``command`` replaces the node command (default:
-    :func:`traced_node_command` when ``trace_heap``, else the installed ``iscm_node``); a
+    :func:`traced_node_command` when ``trace_heap``, else the installed node); a
     traced command must run :func:`node_with_heap_reports`.  Errors are returned in
     :attr:`SoakResult.error`.
     """
     if command is None:
-        installed = find_node_executable()
-        if trace_heap or installed is None:
-            command = (traced_node_command(frames) if trace_heap
-                       else [sys.executable, '-m', 'iscm_ros.node.iscm_node'])
-        else:
-            command = [installed]
+        command = (traced_node_command(frames, target) if trace_heap
+                   else target.installed_command())
+    flooded = target.flood_joint is not None
     args = list(command) + ['--ros-args']
     if params_file is not None:
         args += ['--params-file', params_file]
-    args += ['-p', f'publish_rate:={float(rate_hz)!r}']
-    result = SoakResult(seconds, rate_hz, warmup_s, args)
+    for name, value in target.parameters:
+        args += ['-p', f'{name}:={value}']
+    if not flooded:
+        args += ['-p', f'publish_rate:={float(rate_hz)!r}']
+    result = SoakResult(seconds, rate_hz, warmup_s, args, target.name,
+                        rate_hz if flooded else None, topics=list(target.topics))
     domain = random_domain_id()
     env = isolated_environment(domain)
     env['PYTHONPATH'] = os.pathsep.join(  # python -c/-m must import this very package
@@ -382,21 +468,30 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
     env[HEAP_REPORT_ENV] = report_path
     env[HEAP_PERIOD_ENV] = repr(min(sample_period, 1.0))
     heap = HeapReportReader(report_path) if trace_heap else None
-    counter = StreamCounter(domain, rate_hz)
+    counter = StreamCounter(domain, rate_hz, target.float_topics)
     log = tempfile.TemporaryFile(mode='w+')  # a pipe could fill and block the node
-    process = None
+    flood_log = tempfile.TemporaryFile(mode='w+')
+    process = flood = None
     try:
         process = subprocess.Popen(args, env=env, stdout=subprocess.DEVNULL, stderr=log)
+        if flooded:
+            recording_path = os.path.join(workdir.name, 'flood.csv')
+            write_recording(recording_path, flood_recording(rate_hz))
+            flood = subprocess.Popen(
+                flood_command(recording_path, target.flood_joint, start_timeout), env=env,
+                stdout=flood_log, stderr=subprocess.STDOUT)
         deadline = time.monotonic() + start_timeout
         while min(counter.counts) == 0:
             if process.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError('the node published nothing on ' + ', '.join(
-                    t for t, c in zip(STATE_TOPICS, counter.counts) if c == 0))
+                    t for t, c in zip(counter.topics, counter.counts) if c == 0))
+            if flood is not None and flood.poll() is not None:
+                raise RuntimeError(f'the flood exited ({flood.returncode})')
             time.sleep(0.02)
         check_stamp_offset(counter.first_joint_state)
-        _sleep_until(time.monotonic() + warmup_s, process)
+        _sleep_until(time.monotonic() + warmup_s, process, flood)
         while counter.counts[0] < warmup_messages:
-            _sleep_until(time.monotonic() + 0.1, process)
+            _sleep_until(time.monotonic() + 0.1, process, flood)
         if top_frames:  # the reference snapshot's own memory stays out of the slope
             process.send_signal(SNAPSHOT_SIGNAL)
             _wait_for_file(report_path + '.reference', process, timeout=120.0)
@@ -404,14 +499,15 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
         start = time.monotonic()
         cpu_start = process_cpu_seconds(process.pid)
         for k in range(int(math.floor(seconds / sample_period)) + 1):
-            _sleep_until(start + k * sample_period, process)
+            _sleep_until(start + k * sample_period, process, flood)
             traced = heap.poll() if heap is not None else None
             result.samples.append(SoakSample(
                 time.monotonic() - start, rss_kib(process.pid),
                 traced[0] if traced else None, traced[1] if traced else None,
                 counter.counts[0], counter.missed_ticks,
                 process_cpu_seconds(process.pid) - cpu_start))
-        result.topic_messages = dict(zip(STATE_TOPICS, counter.counts))
+        result.topic_messages = dict(zip(counter.topics, counter.counts))
+        result.load_average = os.getloadavg()
         if top_frames:
             process.send_signal(SNAPSHOT_SIGNAL)
             _wait_for_file(report_path + '.top', process, timeout=120.0)
@@ -420,6 +516,11 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
     except (RuntimeError, OSError) as error:
         result.error = str(error)
     finally:
+        if flood is not None:
+            stop_process(flood)
+            flood_log.seek(0)
+            result.flood_summary = flood_log.read().strip()[-2000:]
+        flood_log.close()
         counter.close()
         if process is not None:
             stop_process(process)
@@ -434,7 +535,10 @@ def run_soak(seconds: float, rate_hz: float = 1000.0, warmup_s: float = 30.0,
 def format_report(result: SoakResult) -> str:
     """Render a soak as plain text: the samples, the slopes, the counts, the top growth."""
     traced = bool(result.samples) and result.samples[0].heap_bytes is not None
-    header = ['elapsed [s]', 'RSS [MiB]', 'messages', 'missed ticks']
+    flooded = result.flood_rate_hz is not None
+    # Flooded, a gap in the output stamps is an input sample the node never published.
+    missed = 'unpublished inputs' if flooded else 'missed ticks'
+    header = ['elapsed [s]', 'RSS [MiB]', 'messages', missed]
     if traced:
         header[2:2] = ['Python heap [MiB]', 'tracemalloc own [MiB]']
     lines = []
@@ -446,9 +550,11 @@ def format_report(result: SoakResult) -> str:
                           f'{sample.tracemalloc_bytes / 2**20:.2f}']
         lines.append(cells)
     widths = [max(len(cells[i]) for cells in [header] + lines) for i in range(len(header))]
-    out = [f'iscm soak: {" ".join(result.command[:1])} at {result.rate_hz:g} Hz, '
+    drive = (f'driven by a {result.flood_rate_hz:g} Hz JointState flood' if flooded
+             else f'at {result.rate_hz:g} Hz')
+    out = [f'iscm soak: {result.node} ({" ".join(result.command[:1])}) {drive}, '
            f'{result.seconds:g} s after {result.warmup_s:g} s warm-up, '
-           f'a subscriber on all {len(STATE_TOPICS)} state topics; '
+           f'a subscriber on all {len(result.topics)} state topics; '
            f'Python {sys.version.split()[0]}']
     out += ['  '.join(c.rjust(w) for c, w in zip(cells, widths)) for cells in [header] + lines]
     if result.samples:
@@ -463,8 +569,11 @@ def format_report(result: SoakResult) -> str:
                        f'({result.heap_slope_bytes_per_s * 3.6:+.1f} KiB/h)')
         out.append(f'messages {result.messages} JointState (min of all topics '
                    f'{min(result.topic_messages.values(), default=0)}; ~{expected:.0f} '
-                   f'expected), missed ticks {result.missed_ticks}; node CPU '
-                   f'{result.cpu_cores:.3f} cores')
+                   f'{"inputs offered" if flooded else "expected"}), {missed} '
+                   f'{result.missed_ticks}; node CPU {result.cpu_cores:.3f} cores; load '
+                   f'average {" ".join(f"{value:.2f}" for value in result.load_average)}')
+    if result.flood_summary:
+        out.append(f'flood: {result.flood_summary.splitlines()[-1]}')
     for growth in result.top_growth:
         out.append(f'  {growth["size_diff"]:+9d} B {growth["count_diff"]:+6d} blocks  '
                    f'{growth["where"]}')
@@ -494,14 +603,23 @@ def build_parser() -> argparse.ArgumentParser:
         prog='iscm-bench --soak', description=__doc__.split('\n\n', 1)[0])
     parser.add_argument('--soak', type=_positive, required=True, metavar='SECONDS',
                         help='seconds measured after the warm-up')
-    parser.add_argument('--rate', type=_rate, default=1000.0,
-                        help='publish_rate of the node [Hz] (default 1000)')
+    parser.add_argument('--soak-node', choices=NODE_TARGETS, default=ISCM_TARGET.name,
+                        help='the node whose clock-driven loop is soaked (default '
+                             f'{ISCM_TARGET.name}; macpherson_node: its shaker loop)')
+    parser.add_argument('--soak-drive-flood', type=_positive, nargs='?', const=FLOOD_RATE_HZ,
+                        default=None, metavar='HZ',
+                        help='soak iscm_node in drive.mode joint_state instead, driven by a '
+                             f'JointState flood on drive_joint_states at HZ (default '
+                             f'{FLOOD_RATE_HZ:g})')
+    parser.add_argument('--rate', type=_rate, default=None,
+                        help='publish_rate of the node [Hz] (default 1000; not with '
+                             '--soak-drive-flood)')
     parser.add_argument('--warmup', type=float, default=30.0,
                         help='seconds before the measurement (default 30)')
     parser.add_argument('--sample-period', type=_positive, default=1.0,
                         help='seconds between samples (default 1)')
     parser.add_argument('--rss-only', action='store_true',
-                        help='run the installed iscm_node untraced; RSS only')
+                        help='run the installed node untraced; RSS only')
     parser.add_argument('--top', action='store_true',
                         help="list the Python heap's largest growths by source line")
     parser.add_argument('--frames', type=int, default=1,
@@ -515,13 +633,24 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[list[str]] = None) -> int:
     """Run one soak; print its table; 1 when the measurement failed."""
     args = build_parser().parse_args(argv)
+    conflict = None
     if args.top and args.rss_only:
-        print('iscm-bench --soak: --top needs the traced node (not --rss-only)',
-              file=sys.stderr)
+        conflict = '--top needs the traced node (not --rss-only)'
+    elif args.soak_drive_flood is not None and args.rate is not None:
+        conflict = ("--rate is the clock loop's publish_rate; the flood's input rate is "
+                    '--soak-drive-flood HZ')
+    elif args.soak_drive_flood is not None and args.soak_node != ISCM_TARGET.name:
+        conflict = f'--soak-drive-flood drives {ISCM_TARGET.name}, not {args.soak_node}'
+    if conflict:
+        print(f'iscm-bench --soak: {conflict}', file=sys.stderr)
         return 2
-    result = run_soak(args.soak, args.rate, args.warmup, args.sample_period,
+    if args.soak_drive_flood is not None:
+        target, rate = TARGETS['iscm_node_flood'], args.soak_drive_flood
+    else:
+        target, rate = TARGETS[args.soak_node], args.rate or 1000.0
+    result = run_soak(args.soak, rate, args.warmup, args.sample_period,
                       trace_heap=not args.rss_only, top_frames=args.top,
-                      frames=args.frames, params_file=args.params_file)
+                      frames=args.frames, params_file=args.params_file, target=target)
     print(json.dumps(result.to_dict(), indent=2) if args.json else format_report(result))
     return 1 if result.error else 0
 

@@ -121,13 +121,16 @@ def test_install_layout(workspace):
         share / 'config' / 'front_axle.yaml',
         share / 'launch' / 'macpherson.launch.py',
         share / 'launch' / 'front_axle.launch.py',
+        share / 'config' / 'macpherson_damper_bump.csv',
+        share / 'launch' / 'replay.launch.py',
     ]
     missing = [str(path) for path in expected if not path.is_file()]
     assert not missing, 'missing from the install: %s' % missing
 
 
 @pytest.mark.parametrize('script', [
-    'iscm_node', 'macpherson_node', 'iscm-sweep', 'iscm-bench', 'iscm-monitor', 'iscm-urdf'])
+    'iscm_node', 'macpherson_node', 'iscm-sweep', 'iscm-bench', 'iscm-monitor', 'iscm-urdf',
+    'iscm-replay'])
 def test_console_scripts_in_lib(workspace, script):
     # ros2 run looks executables up in <prefix>/lib/<package>/.
     exe = workspace['install'] / PACKAGE / 'lib' / PACKAGE / script

@@ -20,16 +20,27 @@ a subscriber on all seven topics in this process.  The heap slope is a Theil-Sen
 over the samples after the warm-up, so a garbage collection or an allocator step does not
 tilt it.  The same measurement, on a node patched (in its own process) to keep one float
 per tick, must see that leak: the flat result is not a test that cannot fail.
+
+The other targets, short: macpherson_node's shaker loop is soaked on all eleven of its
+topics, and iscm_node in ``drive.mode:=joint_state`` under a JointState flood on
+``drive_joint_states``, every input sample either answered or counted as unpublished.
 """
 
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 
+from iscm_ros.interface import (FLOAT_TOPICS, JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS,
+                                MACPHERSON_NODE_NAME, NODE_NAME)
 from iscm_ros.node.diagnostics import DEFAULT_CAPACITY
-from iscm_ros.tools.soak import run_soak, theil_sen_slope, traced_node_command
+from iscm_ros.tools import soak
+from iscm_ros.tools.bench import cli
+from iscm_ros.tools.soak import (FLOOD_RATE_HZ, flood_recording, format_report, run_soak,
+                                 TARGETS, theil_sen_slope, traced_node_command)
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.ros
@@ -111,3 +122,80 @@ def test_the_command_line_runs_the_installed_node_and_reports_rss():
                                      for s in report['samples'])
     assert report['messages'] > 0 and math.isfinite(report['rss_slope_kib_per_h'])
     assert set(report['topic_messages'].values()) and min(report['topic_messages'].values())
+
+
+def test_the_flood_turns_the_crank_once_a_second_and_loops_without_a_seam():
+    recording = flood_recording(FLOOD_RATE_HZ)
+    assert recording.times.size == FLOOD_RATE_HZ and recording.period == pytest.approx(1.0)
+    np.testing.assert_allclose(np.diff(recording.times), 1.0 / FLOOD_RATE_HZ, rtol=1e-9)
+    # From the last row to the next pass's first (0 = 2 pi) is one more step.
+    steps = np.diff(np.append(recording.positions, 2.0 * math.pi))
+    np.testing.assert_allclose(steps, 2.0 * math.pi / FLOOD_RATE_HZ, rtol=1e-9)
+
+
+def test_each_target_takes_its_topics_from_the_interface():
+    assert TARGETS['iscm_node'].topics == (JOINT_STATES_TOPIC,) + FLOAT_TOPICS
+    assert TARGETS['macpherson_node'].topics == (JOINT_STATES_TOPIC,) + MACPHERSON_FLOAT_TOPICS
+    assert TARGETS['iscm_node_flood'].topics == TARGETS['iscm_node'].topics
+    assert TARGETS['iscm_node'].node_module.endswith(NODE_NAME)
+    assert TARGETS['macpherson_node'].node_module.endswith(MACPHERSON_NODE_NAME)
+
+
+@pytest.mark.parametrize('argv, reason', [
+    (['--soak-drive-flood', '--rate', '500'], '--rate is the clock loop'),
+    (['--soak-drive-flood', '--soak-node', 'macpherson_node'],
+     '--soak-drive-flood drives iscm_node, not macpherson_node'),
+    (['--top', '--rss-only'], '--top needs the traced node'),
+])
+def test_contradicting_options_exit_2_with_one_line(argv, reason, capsys):
+    assert cli.main(['--soak', '1'] + argv) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and reason in err
+
+
+def test_every_soak_option_reaches_the_soak_parser(capsys):
+    # Without --soak SECONDS the soak's parser (not the bench's) says what is missing.
+    with pytest.raises(SystemExit) as status:
+        cli.main(['--soak-node', 'macpherson_node'])
+    assert status.value.code == 2
+    assert 'iscm-bench --soak' in capsys.readouterr().err
+    assert soak.build_parser().parse_args(['--soak', '1', '--soak-drive-flood']) \
+        .soak_drive_flood == FLOOD_RATE_HZ
+
+
+@pytest.mark.slow
+def test_a_macpherson_soak_samples_its_heap_and_all_eleven_topics():
+    rate, seconds = 500.0, 6.0
+    result = run_soak(seconds, rate, 3.0, SAMPLE_PERIOD_S, target=TARGETS['macpherson_node'])
+    assert result.error is None, result.error + result.stderr_tail
+    assert 'iscm_ros.node.macpherson_node' in ' '.join(result.command)
+    assert f'publish_rate:={rate!r}' in result.command
+    assert tuple(result.topic_messages) == (JOINT_STATES_TOPIC,) + MACPHERSON_FLOAT_TOPICS
+    assert min(result.topic_messages.values()) >= 0.5 * rate * seconds, result.topic_messages
+    assert len(result.samples) >= seconds / SAMPLE_PERIOD_S
+    assert all(sample.heap_bytes and sample.rss_kib for sample in result.samples)
+    assert math.isfinite(result.heap_slope_bytes_per_s)
+    assert 'iscm soak: macpherson_node' in format_report(result)
+
+
+@pytest.mark.slow
+def test_a_flood_soak_drives_iscm_node_through_drive_joint_states():
+    seconds = 6.0
+    result = run_soak(seconds, FLOOD_RATE_HZ, 3.0, SAMPLE_PERIOD_S,
+                      target=TARGETS['iscm_node_flood'])
+    assert result.error is None, result.error + result.stderr_tail
+    assert 'drive.mode:=joint_state' in result.command
+    assert not any(arg.startswith('publish_rate') for arg in result.command)
+    assert result.flood_rate_hz == FLOOD_RATE_HZ
+    assert min(result.topic_messages.values()) > 0, result.topic_messages
+    assert all(sample.heap_bytes for sample in result.samples)
+    # Outputs carry their input's stamp, and the flood stamps its schedule: published +
+    # unpublished spans the window, give or take how late the flood ran (a busy machine)
+    # and the samples in flight (0.5 s: far more than the node's latency).
+    late_s = float(re.search(r'latest row ([0-9.]+) ms late', result.flood_summary)[1]) / 1e3
+    offered = result.messages + result.missed_ticks
+    elapsed = result.samples[-1].elapsed_s
+    assert abs(offered - FLOOD_RATE_HZ * elapsed) <= FLOOD_RATE_HZ * (late_s + 0.5), (
+        offered, elapsed, result.flood_summary)
+    report = format_report(result)
+    assert 'JointState flood' in report and 'unpublished inputs' in report
