@@ -24,6 +24,13 @@ production use: no parameter validation, no sim-time or clock-jump handling.
 
 Run it as ``python -m iscm_ros.tools.bench_baseline --ros-args --params-file
 config/iscm.yaml -p publish_rate:=1000.0``.
+
+``--drive`` (before ``--ros-args``) makes it the straightforward subscribe-solve-publish
+node of the drive bench instead: no timer; each JointState on ``drive_joint_states``
+that names the crank joint (``joint_names[0]``) is solved at its position (and velocity,
+0 without one) and published on the same seven topics, stamped with the input's stamp.
+The subscription has iscm_node's drive QoS (best effort, keep last 1), so again only
+the building differs.
 """
 
 from __future__ import annotations
@@ -31,8 +38,10 @@ from __future__ import annotations
 import sys
 from typing import Optional
 
-from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, NODE_NAME, STATE_QOS_DEPTH
-from iscm_ros.kinematics import crank_motion, Geometry, solve_state
+from builtin_interfaces.msg import Time
+from iscm_ros.interface import (DRIVE_QOS_DEPTH, DRIVE_TOPIC, FLOAT_TOPICS, JOINT_STATES_TOPIC,
+                                NODE_NAME, STATE_QOS_DEPTH)
+from iscm_ros.kinematics import crank_motion, Geometry, MechanismState, solve_state
 from iscm_ros.parameters import SPECS
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -44,9 +53,9 @@ from std_msgs.msg import Float64
 
 
 class BaselineNode(Node):
-    """Seven publishers on a timer, built the straightforward way."""
+    """Seven publishers on a timer (or per drive input), built the straightforward way."""
 
-    def __init__(self) -> None:
+    def __init__(self, drive: bool = False) -> None:
         super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=True)
 
         def value(name: str):
@@ -64,7 +73,11 @@ class BaselineNode(Node):
         self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
                                  for topic in FLOAT_TOPICS}
         self.start_ns: Optional[int] = None
-        self.create_timer(1.0 / value('publish_rate'), self.tick)
+        if drive:
+            self.create_subscription(JointState, DRIVE_TOPIC, self.follow, QoSProfile(
+                depth=DRIVE_QOS_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT))
+        else:
+            self.create_timer(1.0 / value('publish_rate'), self.tick)
 
     def tick(self) -> None:
         """Solve the mechanism at the clock time and publish every topic."""
@@ -74,8 +87,21 @@ class BaselineNode(Node):
         elapsed = (now.nanoseconds - self.start_ns) * 1e-9
         state = solve_state(self.geometry, *crank_motion(
             self.initial_angle, self.velocity, self.acceleration, elapsed))
+        self.publish(now.to_msg(), state)
+
+    def follow(self, message: JointState) -> None:
+        """Solve the mechanism at the crank joint of ``message``, publish with its stamp."""
+        if self.joint_names[0] not in message.name:
+            return
+        index = list(message.name).index(self.joint_names[0])
+        velocity = message.velocity[index] if len(message.velocity) > index else 0.0
+        self.publish(message.header.stamp,
+                     solve_state(self.geometry, message.position[index], velocity, 0.0))
+
+    def publish(self, stamp: Time, state: MechanismState) -> None:
+        """Publish ``state`` on every topic, the JointState stamped ``stamp``."""
         joint_state = JointState()
-        joint_state.header.stamp = now.to_msg()
+        joint_state.header.stamp = stamp
         joint_state.name = self.joint_names
         joint_state.position = [state.crank_angle, state.slider_angle, state.coupler_length]
         joint_state.velocity = [state.crank_velocity, state.slider_angular_velocity,
@@ -88,9 +114,12 @@ class BaselineNode(Node):
 
 
 def main(args: Optional[list[str]] = None) -> int:
-    """Run the baseline node until SIGINT/SIGTERM; 0 on a clean exit."""
-    rclpy.init(args=args)
-    node = BaselineNode()
+    """Run the baseline node (``--drive``: the drive baseline) until SIGINT/SIGTERM; 0."""
+    args = list(sys.argv if args is None else args)
+    drive = '--drive' in args[:args.index('--ros-args')] if '--ros-args' in args \
+        else '--drive' in args
+    rclpy.init(args=[arg for arg in args if arg != '--drive'])
+    node = BaselineNode(drive)
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):

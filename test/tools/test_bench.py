@@ -24,11 +24,17 @@ figures depend on the machine.
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
-from iscm_ros.interface import JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS
+from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools import bench
+from iscm_ros.tools.bench.drive import JointStateFeed
+from iscm_ros.tools.bench.files import baseline_command, default_params_file
+from iscm_ros.tools.bench.floor import build_floor
+from iscm_ros.tools.bench.node_run import measure_node
 import pytest
 
 pytestmark = pytest.mark.ros
@@ -48,6 +54,9 @@ def _finite(value):
         and math.isfinite(value)
 
 
+HAS_COMPILER = shutil.which(os.environ.get('CC', 'cc')) is not None
+
+
 def test_bench_json_has_every_figure_finite():
     env = dict(os.environ)
     env['PYTHONPATH'] = os.pathsep.join([REPO] + [p for p in env.get('PYTHONPATH', '')
@@ -55,7 +64,7 @@ def test_bench_json_has_every_figure_finite():
     result = subprocess.run(
         [sys.executable, '-m', 'iscm_ros.tools.bench', '--duration', '1', '--warmup', '0.3',
          '--rates', '200', '--executor', 'events', '--json'],
-        cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+        cwd=REPO, env=env, capture_output=True, text=True, timeout=240)
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     report = json.loads(result.stdout)
 
@@ -85,7 +94,8 @@ def test_bench_json_has_every_figure_finite():
         JOINT_STATES_TOPIC, *MACPHERSON_FLOAT_TOPICS}
 
     rows = report['rows']
-    node_rows = [row for row in rows if row['subject'] == 'iscm_node (events)']
+    node_rows = [row for row in rows if row['subject'] == 'iscm_node (events)'
+                 and row['section'] == 'node @ 200 Hz']
     assert {row['key'] for row in node_rows} == {
         key for key, *_ in bench.NODE_FIGURES + bench.CONTEXT_FIGURES}
     ratio_keys = {key for key, *_ in bench.NODE_FIGURES}
@@ -104,6 +114,63 @@ def test_bench_json_has_every_figure_finite():
     assert any(row['subject'] == 'macpherson_node (events)' for row in rows)
     assert all(row['pass'] is None for row in rows
                if row['section'] not in ('kinematics', 'suspension'))
+
+    # Typed subscribers: the same runs plus the C floor, all on every topic of the node.
+    typed = report['typed']
+    typed_runs = {(run['node'], run['executor']): run for run in typed['nodes']}
+    expected = {('baseline', None), ('iscm_node', 'events'), ('macpherson_node', 'events')}
+    assert set(typed_runs) == expected | (
+        {('floor', None), ('floor_corner', None)} if HAS_COMPILER else set())
+    assert typed['notes'] == ([] if HAS_COMPILER else [typed['notes'][0]])
+    for (name, _), run in typed_runs.items():
+        assert 'error' not in run, run
+        assert run['subscriber'] == 'typed'
+        assert all(_finite(run[key]) for key in NODE_KEYS), run
+        assert set(run['topic_rates_hz']) == {JOINT_STATES_TOPIC, *(
+            MACPHERSON_FLOAT_TOPICS if name in ('macpherson_node', 'floor_corner')
+            else FLOAT_TOPICS)}
+        assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
+    assert all(run['subscriber'] == 'raw' for run in report['nodes'])
+    floor_rows = [row for row in rows if row['key'] == 'cpu_over_floor']
+    assert {row['subject'] for row in floor_rows} == ({
+        'baseline', 'iscm_node (events)', 'macpherson_node (events)'} if HAS_COMPILER
+        else set())
+    assert all(_finite(row['value']) and row['pass'] is None for row in floor_rows)
+
+    # Driven by the bench's JointState feed: every output carries an input stamp.
+    drive_runs = {(run['node'], run['executor']): run for run in report['drive']['nodes']}
+    assert set(drive_runs) == {('baseline', None), ('iscm_node', 'events')}
+    for run in drive_runs.values():
+        assert 'error' not in run, run
+        assert run['matched_fraction'] >= 0.99, run
+        assert all(_finite(run[key]) for key in NODE_KEYS + ('input_rate_hz',)), run
+        assert run['samples'] > 0
+    drive_rows = [row for row in rows if row['section'] == 'drive node @ 200 Hz']
+    assert {row['key'] for row in drive_rows} == {
+        key for key, *_ in bench.NODE_FIGURES + bench.CONTEXT_FIGURES} | {'input_rate_hz'}
+    assert {row['subject'] for row in drive_rows} == {'baseline', 'iscm_node (events)'}
+
+
+def test_drive_feed_catches_a_node_that_does_not_follow():
+    """A node on its own timer (the plain baseline) publishes no input stamp: matched 0."""
+    run = measure_node(baseline_command(), default_params_file(), 200.0, 1.0, 0.3,
+                       feed=lambda node: JointStateFeed(node, 200.0))
+    assert 'error' not in run, run
+    assert run['samples'] > 0 and run['matched_fraction'] == 0.0
+
+
+def test_floor_builds_and_refuses_bad_arguments():
+    """With a C compiler the floor builds; it names the bad argument and exits 1."""
+    with tempfile.TemporaryDirectory() as directory:
+        build = build_floor(directory)
+        if not HAS_COMPILER:
+            assert build.executable is None and 'compiler' in build.reason
+            return
+        assert build.executable is not None, build.reason
+        result = subprocess.run([build.executable, '0', '10', 'joint_states', 'a', 'x'],
+                                capture_output=True, text=True, timeout=30)
+    assert result.returncode == 1
+    assert 'RATE_HZ = 0' in result.stderr
 
 
 def test_bench_table_lists_every_figure():
@@ -134,3 +201,37 @@ def test_bench_table_lists_every_figure():
     rate_line = next(line for line in lines if 'iscm_node' in line and 'achieved' in line)
     assert 'PASS' in rate_line
     assert lines[-1] == 'targets: 7/7 PASS'
+
+
+def test_bench_table_typed_section_reads_cpu_against_the_floor():
+    """Typed rows: each node's CPU over the floor's; iscm_node's 1 kHz target is 1.3x."""
+    figures = {'achieved_rate_hz': 999.0, 'achieved_rate_fraction': 0.999,
+               'period_dev_p50_ms': 0.01, 'period_dev_p99_ms': 0.1, 'period_dev_max_ms': 1.0,
+               'cpu_cores': 0.5, 'latency_p50_ms': 0.05, 'latency_p99_ms': 0.2,
+               'other_load_cores': 0.1}
+    nodes = [dict(figures, node='baseline', rate=1000.0, executor=None),
+             dict(figures, node='iscm_node', rate=1000.0, executor='events', cpu_cores=0.12),
+             dict(figures, node='floor', rate=1000.0, executor=None, cpu_cores=0.1),
+             dict(figures, node='macpherson_node', rate=1000.0, executor='events',
+                  cpu_cores=0.3),
+             dict(figures, node='floor_corner', rate=1000.0, executor=None, cpu_cores=0.15)]
+    report = {'settings': {'duration': 1.0, 'warmup': 0.5},
+              'machine': {'nproc': 2, 'cpu_model': 'test CPU', 'python': '3', 'rmw': 'rmw'},
+              'typed': {'rate': 1000.0, 'nodes': nodes, 'notes': ['NOTE floor skipped: why']}}
+    report['rows'] = bench.evaluate(report)
+    over = {row['subject']: row for row in report['rows'] if row['key'] == 'cpu_over_floor'}
+    assert set(over) == {'baseline', 'iscm_node (events)', 'macpherson_node (events)'}
+    # Each node against the floor of its own messages: macpherson_node's eleven topics.
+    assert over['macpherson_node (events)']['value'] == pytest.approx(2.0)
+    assert over['macpherson_node (events)']['figure'] == 'CPU / floor (C, rcl, 11 topics)'
+    assert over['macpherson_node (events)']['pass'] is None
+    assert over['baseline']['value'] == pytest.approx(5.0) and over['baseline']['pass'] is None
+    assert over['iscm_node (events)']['value'] == pytest.approx(1.2)
+    assert over['iscm_node (events)']['pass'] is True
+    floor_cpu = next(row for row in report['rows'] if row['key'] == 'cpu_cores'
+                     and row['subject'] == 'floor (C, rcl, 7 topics)')
+    assert floor_cpu['pass'] is None and floor_cpu['ratio'] == pytest.approx(0.2)
+    table = bench.format_table(report)
+    assert 'NOTE floor skipped: why' in table
+    # macpherson_node has iscm_node's node targets: its 0.6x baseline CPU fails the 0.35x.
+    assert table.splitlines()[-1] == 'targets: 8/9 PASS'

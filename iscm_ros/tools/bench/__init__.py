@@ -29,12 +29,22 @@ One run measures
    measured the same way, so every node figure also reads as a ratio;
 4. the MacPherson corner (:mod:`.suspension`): its scalar and NumPy kinematics against
    the closed form of its ISCM, and macpherson_node (``config/macpherson.yaml``) run like
-   iscm_node, next to the baseline, on joint_states and its ten Float64 topics.
+   iscm_node, next to the baseline, on joint_states and its ten Float64 topics;
+5. the same nodes under typed subscribers (:mod:`.typed`), the load most users put on
+   them, next to the C reference publisher of :mod:`.floor` (iscm_node's seven typed
+   messages through rcl, no Python: the middleware's floor), each node's CPU also as a
+   ratio to that floor;
+6. the drive (:mod:`.drive`): a 1 kHz JointState input on ``drive_joint_states``,
+   input-stamp -> output-receipt latency and CPU of iscm_node in ``drive.mode
+   joint_state`` against a straightforward subscribe-solve-publish node
+   (``bench_baseline --drive``).
+
+Sections 5 and 6 run at the first rate of ``--rates``; ``--sections`` picks a subset.
 
 A node run: this process subscribes to all the node's state topics (its own rclpy
-context, an EventsExecutor thread, raw subscriptions: the CDR bytes are not
-deserialised, the JointState stamp is read from its fixed offset), waits for
-every topic to deliver, lets a warm-up pass, then records for ``--duration``
+context, an EventsExecutor thread; raw subscriptions except in section 5: the CDR
+bytes are not deserialised, the JointState stamp is read from its fixed offset), waits
+for every topic to deliver, lets a warm-up pass, then records for ``--duration``
 seconds:
 
 * achieved rate: messages received per second on each topic (the table shows
@@ -52,7 +62,8 @@ Targets are printed as PASS/FAIL; they never change the exit status unless
 One module per concern: :mod:`.files` (what to run, which parameter file),
 :mod:`.kinematics` (timing the maths), :mod:`.cpu` (/proc), :mod:`.recorder` (the DDS
 subscriber), :mod:`.node_run` (one node process measured), :mod:`.suspension` (the
-MacPherson section), :mod:`.sections` (each part of
+MacPherson section), :mod:`.typed` and :mod:`.floor` (typed subscribers, the C floor and
+its build), :mod:`.drive` (the drive section and its input feed), :mod:`.sections` (each part of
 the report and its rows: add a :class:`~.sections.Section` to plug in another),
 :mod:`.targets` (figures, ratios, PASS/FAIL), :mod:`.table` (the text table) and
 :mod:`.cli` (options, the run, the exit status).

@@ -46,6 +46,15 @@ def _positive(text: str) -> float:
     return value
 
 
+def _sections(text: str) -> list[str]:
+    keys = [part.strip() for part in text.split(',') if part.strip()]
+    known = [section.key for section in SECTIONS]
+    unknown = [key for key in keys if key not in known]
+    if not keys or unknown:
+        raise argparse.ArgumentTypeError(f'{text!r}: sections are {", ".join(known)}')
+    return keys
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Build the iscm-bench argument parser."""
     package_doc = sys.modules['iscm_ros.tools.bench'].__doc__ or ''
@@ -63,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--params-file', default=None,
                         help='parameter file of iscm_node and the baseline (default '
                              'config/iscm.yaml; macpherson_node reads config/macpherson.yaml)')
+    parser.add_argument('--sections', type=_sections, default=[s.key for s in SECTIONS],
+                        help='comma-separated sections to run, of '
+                             f'{",".join(s.key for s in SECTIONS)} (default all)')
     parser.add_argument('--json', action='store_true', help='print JSON instead of the table')
     parser.add_argument('--strict', action='store_true',
                         help='exit with status 2 when a target fails')
@@ -74,19 +86,26 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     params_file = args.params_file or default_params_file()
     executors = list(EXECUTORS) if args.executor == 'both' else [args.executor]
     settings = {'duration': args.duration, 'warmup': args.warmup, 'rates': args.rates,
+                'sections': args.sections,
                 'executors': executors, 'params_file': params_file,
                 'node_command': node_command(), 'baseline_command': baseline_command()}
     report: dict[str, Any] = {'settings': settings, 'machine': machine_info()}
     for section in SECTIONS:
-        report[section.key] = section.measure(settings)
+        if section.key in args.sections:
+            report[section.key] = section.measure(settings)
     report['rows'] = evaluate(report)
     return report
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    """Entry point of ``iscm-bench``; ``--soak SECONDS`` runs the long-run memory soak."""
+    """
+    Entry point of ``iscm-bench``; ``--soak SECONDS`` runs the long-run memory soak.
+
+    Every ``--soak*`` option (``--soak-node``, ``--soak-drive-flood``) is the soak's:
+    ``iscm-bench --soak SECONDS --help`` lists them.
+    """
     argv = sys.argv[1:] if argv is None else argv
-    if any(arg == '--soak' or arg.startswith('--soak=') for arg in argv):
+    if any(arg.startswith('--soak') for arg in argv):
         from iscm_ros.tools import soak
         return soak.main(argv)
     args = build_parser().parse_args(argv)

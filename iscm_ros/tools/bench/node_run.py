@@ -21,12 +21,12 @@ import signal
 import subprocess
 import tempfile
 import time
-from typing import Any, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 from iscm_ros.interface import FLOAT_TOPICS, STATE_TOPICS
 from iscm_ros.tools.bench.cpu import machine_busy_seconds, process_cpu_seconds
 from iscm_ros.tools.bench.files import ros_environment
-from iscm_ros.tools.bench.recorder import check_stamp_offset, Recorder, stamp_of
+from iscm_ros.tools.bench.recorder import Recorder
 from iscm_ros.tools.ros_env import random_domain_id
 import numpy as np
 
@@ -38,12 +38,12 @@ def _percentiles(values: np.ndarray) -> tuple[float, float, float]:
     return float(p50), float(p99), float(values.max())
 
 
-def summarise(rate: float, window_s: float, joint_states: list[tuple[int, bytes]],
+def summarise(rate: float, window_s: float, joint_states: list[tuple[int, int]],
               counts: list[int], cpu_s: float,
               topics: Sequence[str] = STATE_TOPICS) -> dict[str, Any]:
-    """Compute the figures of one node run from what the recorder got on ``topics``."""
+    """Compute the figures of one node run from the (receipt, stamp) pairs on ``topics``."""
     received = np.array([receipt for receipt, _ in joint_states], dtype=np.int64)
-    stamps = np.array([stamp_of(data) for _, data in joint_states], dtype=np.int64)
+    stamps = np.array([stamp for _, stamp in joint_states], dtype=np.int64)
     order = np.argsort(stamps, kind='stable')
     periods = np.diff(stamps[order]).astype(np.float64)
     deviation_ms = np.abs(periods - 1e9 / rate) * 1e-6
@@ -72,17 +72,37 @@ def measure_node(command: list[str], params_file: str, rate: float, duration: fl
                  warmup: float, executor: Optional[str] = None,
                  avoid_domains: Sequence[int] = (), start_timeout: float = 30.0,
                  extra_args: Sequence[str] = (),
-                 float_topics: Sequence[str] = FLOAT_TOPICS) -> dict[str, Any]:
+                 float_topics: Sequence[str] = FLOAT_TOPICS, typed: bool = False,
+                 feed: Optional[Callable[[Any], Any]] = None) -> dict[str, Any]:
     """Start one node process, record it (joint_states, ``float_topics``); its figures."""
-    domain = random_domain_id(avoid_domains)
     args = list(command) + ['--ros-args', '--params-file', params_file,
                             '-p', f'publish_rate:={float(rate)!r}']
     if executor is not None:
         args += ['-p', f'executor:={executor}']
     args += list(extra_args)
-    recorder = Recorder(domain, float_topics)
+    return measure_process(args, rate, duration, warmup, avoid_domains, start_timeout,
+                           float_topics, typed, feed)
+
+
+def measure_process(args: list[str], rate: float, duration: float, warmup: float,
+                    avoid_domains: Sequence[int] = (), start_timeout: float = 30.0,
+                    float_topics: Sequence[str] = FLOAT_TOPICS, typed: bool = False,
+                    feed: Optional[Callable[[Any], Any]] = None) -> dict[str, Any]:
+    """
+    Start the process ``args`` (any publisher of the state topics), record it; its figures.
+
+    ``typed``: the recorder's subscriptions deserialise every message (else raw bytes).
+    ``feed(node)``: started on the recorder's node before the process, an input source
+    with ``sent`` (the stamps it published) and ``close()``; the run then also reports
+    ``matched_fraction``, the JointStates of the window stamped with a sent stamp, and
+    ``input_rate_hz``, what the source sent per second in the window.
+    """
+    domain = random_domain_id(avoid_domains)
+    recorder = Recorder(domain, float_topics, typed=typed)
+    source = None if feed is None else feed(recorder.node)
     process = None
-    result: dict[str, Any] = {'domain_id': domain, 'command': args}
+    result: dict[str, Any] = {'domain_id': domain, 'command': args,
+                              'subscriber': 'typed' if typed else 'raw'}
     log = tempfile.TemporaryFile(mode='w+')  # a pipe could fill and block the node
     try:
         process = subprocess.Popen(args, env=ros_environment(domain),
@@ -95,9 +115,10 @@ def measure_node(command: list[str], params_file: str, rate: float, duration: fl
                                                                  recorder.counts)
                                                if c == 0))
             time.sleep(0.02)
-        check_stamp_offset(recorder.joint_states[0][1])
+        recorder.check()
         time.sleep(warmup)
         recorder.restart()
+        sent_start = 0 if source is None else len(source.sent)
         cpu_start = process_cpu_seconds(process.pid)
         machine_start = machine_busy_seconds()
         own_start = time.process_time()
@@ -108,16 +129,23 @@ def measure_node(command: list[str], params_file: str, rate: float, duration: fl
         own_end = time.process_time()
         window = time.monotonic() - start
         joint_states, counts = recorder.stop()
+        sent = 0 if source is None else len(source.sent) - sent_start
         if process.poll() is not None:
             raise RuntimeError(f'the node exited during the measurement ({process.returncode})')
         result.update(summarise(rate, window, joint_states, counts, cpu_end - cpu_start,
                                 recorder.topics))
+        if source is not None:
+            result['matched_fraction'] = sum(stamp in source.sent for _, stamp in
+                                             joint_states) / max(1, len(joint_states))
+            result['input_rate_hz'] = sent / window
         result['subscriber_cpu_cores'] = (own_end - own_start) / window
         result['other_load_cores'] = max(0.0, (machine_end - machine_start) - (
             cpu_end - cpu_start) - (own_end - own_start)) / window
     except RuntimeError as error:
         result['error'] = str(error)
     finally:
+        if source is not None:
+            source.close()
         recorder.close()
         if process is not None:
             stop_process(process)

@@ -12,7 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The bench's DDS side: raw subscriptions to the seven state topics, in this process."""
+"""
+The bench's DDS side: subscriptions to a node's state topics, in this process.
+
+Raw (the CDR bytes are not deserialised; the JointState stamp is read from its fixed
+offset) or typed (plain ``create_subscription`` of the message type, as most users
+subscribe: rclpy deserialises every message into a Python object).
+"""
 
 from __future__ import annotations
 
@@ -20,8 +26,7 @@ import os
 import struct
 import threading
 import time
-
-from typing import Sequence
+from typing import Any, Sequence
 
 from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, STATE_QOS_DEPTH
 
@@ -31,9 +36,10 @@ _STAMP_OFFSET = 4
 
 
 class Recorder:
-    """Raw subscriptions to joint_states and ``float_topics`` in this process, own context."""
+    """Subscriptions to joint_states and ``float_topics`` in this process, own context."""
 
-    def __init__(self, domain_id: int, float_topics: Sequence[str] = FLOAT_TOPICS) -> None:
+    def __init__(self, domain_id: int, float_topics: Sequence[str] = FLOAT_TOPICS,
+                 typed: bool = False) -> None:
         import rclpy
         from rclpy.context import Context
         from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -48,7 +54,9 @@ class Recorder:
         self.node = rclpy.create_node('iscm_bench_recorder', context=self.context)
         qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
         self.recording = True
-        self.joint_states: list[tuple[int, bytes]] = []
+        self.typed = typed
+        #: (receipt ns, CDR bytes) when raw, (receipt ns, stamp ns) when typed.
+        self.joint_states: list[tuple[int, Any]] = []
         self.topics = (JOINT_STATES_TOPIC,) + tuple(float_topics)
         self.counts = [0] * len(self.topics)
         clock = time.time_ns
@@ -58,12 +66,20 @@ class Recorder:
                 self.joint_states.append((clock(), data))
                 self.counts[0] += 1
 
-        self.node.create_subscription(JointState, JOINT_STATES_TOPIC, joint_state, qos, raw=True)
+        def typed_joint_state(message: JointState) -> None:
+            if self.recording:
+                stamp = message.header.stamp
+                self.joint_states.append((clock(), stamp.sec * 1_000_000_000 + stamp.nanosec))
+                self.counts[0] += 1
+
+        self.node.create_subscription(JointState, JOINT_STATES_TOPIC,
+                                      typed_joint_state if typed else joint_state, qos,
+                                      raw=not typed)
         for index, topic in enumerate(float_topics, start=1):
-            def count(data: bytes, index: int = index) -> None:
+            def count(message: Any, index: int = index) -> None:
                 if self.recording:
                     self.counts[index] += 1
-            self.node.create_subscription(Float64, topic, count, qos, raw=True)
+            self.node.create_subscription(Float64, topic, count, qos, raw=not typed)
         try:
             from rclpy.experimental import EventsExecutor
             self.executor = EventsExecutor(context=self.context)
@@ -90,10 +106,18 @@ class Recorder:
         self.counts = [0] * len(self.topics)
         self.recording = True
 
-    def stop(self) -> tuple[list[tuple[int, bytes]], list[int]]:
-        """Stop recording; return the JointState (receipt ns, CDR) pairs and topic counts."""
+    def stop(self) -> tuple[list[tuple[int, int]], list[int]]:
+        """Stop recording; return the JointState (receipt, stamp) pairs [ns], topic counts."""
         self.recording = False
-        return self.joint_states, list(self.counts)
+        if self.typed:
+            return self.joint_states, list(self.counts)
+        return [(receipt, stamp_of(data)) for receipt, data in self.joint_states], \
+            list(self.counts)
+
+    def check(self) -> None:
+        """Raise unless the raw stamp reading agrees with rclpy (nothing to check typed)."""
+        if not self.typed and self.joint_states:
+            check_stamp_offset(self.joint_states[0][1])
 
     def close(self) -> None:
         """Stop spinning and shut the context down."""

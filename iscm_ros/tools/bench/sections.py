@@ -25,10 +25,12 @@ from __future__ import annotations
 
 from typing import Any, Callable, NamedTuple
 
+from iscm_ros.tools.bench.drive import drive_errors, drive_rows, measure_drive
 from iscm_ros.tools.bench.kinematics import bench_kinematics
 from iscm_ros.tools.bench.node_run import measure_nodes
 from iscm_ros.tools.bench.suspension import measure_suspension, suspension_errors, suspension_rows
 from iscm_ros.tools.bench.targets import kinematics_rows, node_errors, node_rows, Row
+from iscm_ros.tools.bench.typed import measure_typed, typed_errors, typed_notes, typed_rows
 
 
 def _no_errors(data: Any) -> list[str]:
@@ -46,12 +48,16 @@ class Section(NamedTuple):
     """``rows(data)``: its table rows."""
     errors: Callable[[Any], list[str]] = _no_errors
     """``errors(data)``: a line per measurement that could not be made."""
+    notes: Callable[[Any], list[str]] = _no_errors
+    """``notes(data)``: a line per row left out on purpose (e.g. no C compiler)."""
 
 
 SECTIONS = (
     Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows),
     Section('nodes', measure_nodes, node_rows, node_errors),
     Section('suspension', measure_suspension, suspension_rows, suspension_errors),
+    Section('typed', measure_typed, typed_rows, typed_errors, typed_notes),
+    Section('drive', measure_drive, drive_rows, drive_errors),
 )
 
 
@@ -65,3 +71,9 @@ def errors(report: dict[str, Any]) -> list[str]:
     """List what could not be measured, over every section in ``report``."""
     return [line for section in SECTIONS if section.key in report
             for line in section.errors(report[section.key])]
+
+
+def notes(report: dict[str, Any]) -> list[str]:
+    """List the rows left out on purpose, over every section in ``report``."""
+    return [line for section in SECTIONS if section.key in report
+            for line in section.notes(report[section.key])]

@@ -147,8 +147,6 @@ def suspension_rows(data: dict[str, Any]) -> list[Row]:
                              passed=None if target is None else passes(target, value, limit)))
     for row in node_rows(data['nodes']):
         row['section'] = 'macpherson ' + row['section']
-        if row['key'] == 'achieved_rate_hz' and row['subject'].startswith('macpherson_node'):
-            row['figure'] = f'achieved rate (slowest of {1 + len(MACPHERSON_FLOAT_TOPICS)} topics)'
         rows.append(row)
     return rows
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-from iscm_ros.tools.bench.sections import errors
+from iscm_ros.tools.bench.sections import errors, notes
 
 
 def format_table(report: dict[str, Any]) -> str:
@@ -42,7 +42,7 @@ def format_table(report: dict[str, Any]) -> str:
            f'{report["settings"]["warmup"]:g} s warm-up',
            render(header), render(['-' * w for w in widths])]
     out += [render(cells) for cells in lines]
-    out += errors(report)
+    out += notes(report) + errors(report)
     passed = [row['pass'] for row in report['rows'] if row['pass'] is not None]
     out.append(f'targets: {sum(passed)}/{len(passed)} PASS')
     return '\n'.join(out)

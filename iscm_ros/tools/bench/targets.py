@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Optional
 
+from iscm_ros.interface import STATE_TOPICS
+
 #: One table row (also the JSON ``rows``).
 Row = dict[str, Any]
 
@@ -32,6 +34,8 @@ NODE_FIGURES = (
     ('latency_p50_ms', 'latency stamp->receipt p50', 'ms', '{:.3f}'),
     ('latency_p99_ms', 'latency stamp->receipt p99', 'ms', '{:.3f}'),
 )
+#: Runs measured for comparison, without targets of their own.
+REFERENCE_NODES = ('baseline', 'floor', 'floor_corner')
 #: Context, not a property of the node: no ratio, no target.
 CONTEXT_FIGURES = (
     ('other_load_cores', 'CPU of everything else on the machine', 'cores', '{:.2f}'),
@@ -94,20 +98,24 @@ def kinematics_rows(kinematics: dict[str, float]) -> list[Row]:
     return rows
 
 
-def node_rows(nodes: list[dict[str, Any]]) -> list[Row]:
-    """Rows of the node runs: every figure, its ratio to the baseline at the same rate."""
+def node_rows(nodes: list[dict[str, Any]],
+              targets_at: Callable[[float], dict[str, Any]] = node_targets) -> list[Row]:
+    """Rows of the node runs: every figure, its ratio to the baseline, ``targets_at(rate)``."""
     rows = []
     for run in nodes:
         base = next((b for b in nodes if b['node'] == 'baseline'
                      and b['rate'] == run['rate']), None)
-        targets = node_targets(run['rate']) if run['node'] != 'baseline' else {}
+        targets = targets_at(run['rate']) if run['node'] not in REFERENCE_NODES else {}
         subject = run['node'] + (f' ({run["executor"]})' if run.get('executor') else '')
         section = f'node @ {run["rate"]:g} Hz'
+        topics = len(run.get('topic_rates_hz', ())) or len(STATE_TOPICS)
         for key, label, unit, fmt in NODE_FIGURES + CONTEXT_FIGURES:
             value = run.get(key, math.nan)
             text = fmt.format(value)
+            figure = label
             if key == 'achieved_rate_hz':
                 text += f' ({100.0 * run.get("achieved_rate_fraction", math.nan):.2f} %)'
+                figure = f'achieved rate (slowest of {topics} topics)'
             ratio = None
             if run['node'] != 'baseline' and base is not None and (key, label, unit,
                                                                    fmt) in NODE_FIGURES:
@@ -119,7 +127,7 @@ def node_rows(nodes: list[dict[str, Any]]) -> list[Row]:
                     passed = False
                 else:
                     passed = passes(target, measure(run, base), limit)
-            rows.append(make_row(section, subject, label, key, value, unit, text, ratio,
+            rows.append(make_row(section, subject, figure, key, value, unit, text, ratio,
                                  target, passed))
     return rows
 

@@ -1,0 +1,129 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The typed-subscriber section: the nodes under the load most users put on them.
+
+The same runs as the node sections (:func:`.node_run.measure_node`), at the first rate
+of the run (1 kHz by default), but the bench subscribes to every state topic with plain
+typed rclpy subscriptions (each message deserialised into a Python object) instead of
+raw ones: the baseline, iscm_node per executor, macpherson_node (events), and the C
+reference publisher of :mod:`.floor` twice -- iscm_node's seven typed messages, then
+macpherson_node's eleven, through rcl with no Python: the middleware's floor.  Every
+node's CPU is also given as a ratio to the floor of its own messages (``CPU / floor``;
+the baseline publishes iscm_node's); without a C compiler the floor rows are left out
+with a note saying why.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+from typing import Any
+
+from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC,
+                                MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
+                                STATE_QOS_DEPTH)
+from iscm_ros.tools.bench.files import default_params_file
+from iscm_ros.tools.bench.floor import build_floor, floor_command
+from iscm_ros.tools.bench.node_run import measure_node, measure_process
+from iscm_ros.tools.bench.suspension import macpherson_command
+from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
+
+#: The floor runs: iscm_node's seven messages, and macpherson_node's eleven.
+FLOOR_NODES = ('floor', 'floor_corner')
+#: Their subjects in the table.
+FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C, rcl, 11 topics)'}
+#: Which floor each node is read against (its own messages).
+FLOOR_OF = {'baseline': 'floor', 'iscm_node': 'floor', 'macpherson_node': 'floor_corner'}
+#: iscm_node's CPU against the floor, at 1 kHz (issue 11).
+FLOOR_TARGET = ('<= 1.3 x floor', 1.3)
+
+
+def measure_typed(settings: dict[str, Any]) -> dict[str, Any]:
+    """Run baseline, iscm_node, macpherson_node and the floor under typed subscribers."""
+    rate = settings['rates'][0]
+    duration, warmup = settings['duration'], settings['warmup']
+    nodes: list[dict[str, Any]] = []
+    used: list[int] = []
+
+    def keep(result: dict[str, Any], name: str, executor: Any) -> None:
+        used.append(result['domain_id'])
+        result.update({'node': name, 'rate': rate, 'executor': executor})
+        nodes.append(result)
+
+    keep(measure_node(settings['baseline_command'], settings['params_file'], rate, duration,
+                      warmup, avoid_domains=used, typed=True), 'baseline', None)
+    for executor in settings['executors']:
+        keep(measure_node(settings['node_command'], settings['params_file'], rate, duration,
+                          warmup, executor=executor, avoid_domains=used, typed=True),
+             'iscm_node', executor)
+    keep(measure_node(macpherson_command(), default_params_file('macpherson.yaml'), rate,
+                      duration, warmup, executor='events', avoid_domains=used,
+                      float_topics=MACPHERSON_FLOAT_TOPICS, typed=True),
+         'macpherson_node', 'events')
+    notes = []
+    directory = tempfile.mkdtemp(prefix='iscm-bench-floor-')
+    try:
+        build = build_floor(directory)
+        if build.executable is None:
+            notes.append(f'NOTE floor (C, rcl) @ {rate:g} Hz skipped: {build.reason}')
+        else:
+            for name, joints, topics in ((FLOOR_NODES[0], DEFAULT_JOINT_NAMES, FLOAT_TOPICS),
+                                         (FLOOR_NODES[1], MACPHERSON_JOINT_NAMES,
+                                          MACPHERSON_FLOAT_TOPICS)):
+                command = floor_command(build.executable, rate, STATE_QOS_DEPTH,
+                                        JOINT_STATES_TOPIC, joints, topics)
+                keep(measure_process(command, rate, duration, warmup, avoid_domains=used,
+                                     float_topics=topics, typed=True), name, None)
+    finally:
+        shutil.rmtree(directory, ignore_errors=True)
+    return {'rate': rate, 'nodes': nodes, 'notes': notes}
+
+
+def typed_rows(data: dict[str, Any]) -> list[Row]:
+    """Return the node rows (ratios to the baseline) and each CPU against its floor."""
+    rows = []
+    for row in node_rows(data['nodes']):
+        row['section'] = 'typed sub ' + row['section']
+        row['subject'] = FLOOR_SUBJECTS.get(row['subject'], row['subject'])
+        rows.append(row)
+    floors = {run['node']: run for run in data['nodes']
+              if run['node'] in FLOOR_NODES and 'error' not in run}
+    for run in data['nodes']:
+        floor = floors.get(FLOOR_OF.get(run['node'], ''))
+        if floor is None:
+            continue
+        subject = run['node'] + (f' ({run["executor"]})' if run.get('executor') else '')
+        value = run.get('cpu_cores', math.nan) / floor['cpu_cores'] if floor['cpu_cores'] \
+            else math.nan
+        target, passed = None, None
+        if run['node'] == 'iscm_node' and run['rate'] == 1000.0:
+            target = FLOOR_TARGET[0]
+            passed = 'error' not in run and passes(target, value, FLOOR_TARGET[1])
+        rows.append(make_row(f'typed sub node @ {run["rate"]:g} Hz', subject,
+                             f'CPU / {FLOOR_SUBJECTS[floor["node"]]}', 'cpu_over_floor', value,
+                             'x', f'{value:.2f}', target=target, passed=passed))
+    return rows
+
+
+def typed_errors(data: dict[str, Any]) -> list[str]:
+    """One line per run of the section that could not be measured."""
+    return node_errors(data['nodes'])
+
+
+def typed_notes(data: dict[str, Any]) -> list[str]:
+    """Why a row is missing (the floor without a compiler)."""
+    return list(data['notes'])
