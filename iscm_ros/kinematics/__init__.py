@@ -17,7 +17,7 @@
 from iscm_ros.kinematics.closed_form import (crank_motion, loop_closure_residual, MechanismState,
                                              solve_state, solve_states, STATE_FIELDS, TWO_PI,
                                              wrap_angle)
-from iscm_ros.kinematics.crank_timeline import CrankTimeline
+from iscm_ros.kinematics.crank_timeline import CrankTimeline, TickClock
 from iscm_ros.kinematics.geometry import (ASSEMBLY_BRANCHES, check_length, Geometry, GeometryError,
                                           MAX_LENGTH, MIN_COUPLER_FRACTION, MIN_LENGTH,
                                           validate_geometry)
@@ -34,6 +34,7 @@ __all__ = [
     'crank_velocity_from_coupler_velocity', 'CrankTimeline', 'crank_motion', 'Extreme',
     'Geometry', 'GeometryError', 'limit_positions', 'LimitPositions', 'loop_closure_residual',
     'MAX_LENGTH', 'MechanismState', 'MIN_COUPLER_FRACTION', 'MIN_LENGTH', 'solve_state',
-    'solve_states', 'STATE_FIELDS', 'TWO_PI', 'UNOBSERVABLE_SINE', 'validate_geometry',
+    'solve_states', 'STATE_FIELDS', 'TickClock', 'TWO_PI', 'UNOBSERVABLE_SINE',
+    'validate_geometry',
     'wrap_angle',
 ]

@@ -133,3 +133,47 @@ class CrankTimeline:
             if velocity is None:
                 new_velocity = current_velocity
         self._set_motion(angle, new_velocity, new_acceleration)
+
+
+class TickClock:
+    """
+    Steps a :class:`CrankTimeline` with a node clock, one timer tick at a time.
+
+    What both timer-driven nodes do with the clock: anchor the timeline at the first tick
+    (under sim time, once /clock has started: time 0 means none yet), publish nothing
+    for a repeated time (a paused sim clock would repeat stamps), and re-anchor after a
+    backward jump (a looping bag) so the motion continues from the last tick's state.
+    """
+
+    def __init__(self, timeline: CrankTimeline, sim_time: bool) -> None:
+        self.timeline = timeline
+        self.sim_time = sim_time
+        #: The clock of the last tick that produced a sample [ns], None before the first.
+        self.last_ns: Optional[int] = None
+
+    def advance(self, now_ns: int) -> Optional[int]:
+        """
+        Take the clock ``now_ns`` of a tick: None for nothing to publish, else the jump back.
+
+        The jump back is ``last_ns - now_ns`` [ns] when the clock went backwards (the
+        timeline is re-anchored there), 0 otherwise.
+        """
+        timeline, last_ns = self.timeline, self.last_ns
+        jumped_back_ns = 0
+        if not timeline.started:
+            if self.sim_time and now_ns == 0:
+                return None
+            timeline.start(now_ns)
+        elif now_ns <= last_ns:
+            if now_ns == last_ns:
+                return None
+            jumped_back_ns = last_ns - now_ns
+            timeline.reanchor(now_ns, last_ns)
+        self.last_ns = now_ns
+        return jumped_back_ns
+
+    def resume(self, now_ns: int) -> None:
+        """After a pause (an inactive managed node): go on at ``now_ns`` from the last tick."""
+        if self.timeline.started and self.last_ns is not None:
+            self.timeline.reanchor(now_ns, self.last_ns)
+            self.last_ns = now_ns

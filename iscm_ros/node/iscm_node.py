@@ -53,7 +53,8 @@ from iscm_ros.drives import CrankDrive, DriveResult, sine_motion_at_phase
 from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, FLOAT_TOPICS,
                                 JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, MARKERS_TOPIC,
                                 NODE_NAME)
-from iscm_ros.kinematics import CrankTimeline, loop_closure_residual, MechanismState, solve_state
+from iscm_ros.kinematics import (CrankTimeline, loop_closure_residual, MechanismState,
+                                 solve_state, TickClock)
 from iscm_ros.kinematics.closed_form import TWO_PI
 from iscm_ros.node.diagnostics import (build_diagnostic_array, build_status, idle_status,
                                        RateMonitor)
@@ -147,7 +148,7 @@ class IscmNode(ManagedNode, Node):
             raise refusal from None
         self._use_sim_time = self.get_parameter('use_sim_time').value
         self._timeline: Optional[CrankTimeline] = None
-        self._last_ns: Optional[int] = None
+        self._ticks: Optional[TickClock] = None
         self._last_state: Optional[MechanismState] = None
         self.guarded_samples = 0
         self._rate_monitor = RateMonitor()
@@ -184,7 +185,8 @@ class IscmNode(ManagedNode, Node):
         # clock: theta2(t); oscillate: the sine's phase 2 pi f t; joint_state: no timeline.
         self._timeline = None if mode == 'joint_state' else CrankTimeline(
             *_timeline_motion(config))
-        self._last_ns = None
+        self._ticks = None if self._timeline is None else TickClock(self._timeline,
+                                                                    self._use_sim_time)
         self._last_state = None
         self._ticks_to_markers = 1
         self._marker_divider = config.marker_divider
@@ -219,7 +221,7 @@ class IscmNode(ManagedNode, Node):
             self.destroy_publisher(publisher)
         self._state_publisher = None
         self._markers = self._marker_publisher = None
-        self._config = self._timeline = None
+        self._config = self._timeline = self._ticks = None
 
     def _start_ticks(self) -> None:
         """Start publishing: the tick timer, or (joint_state) the drive subscription."""
@@ -246,12 +248,9 @@ class IscmNode(ManagedNode, Node):
         return build_config(self._values_in_force())
 
     def _resume(self) -> None:
-        timeline = self._timeline
-        if timeline is not None and timeline.started and self._last_ns is not None:
+        if self._ticks is not None:
             # Carry the state of the last sample to now: no jump over the pause.
-            now_ns = self.get_clock().now().nanoseconds
-            self._timeline.reanchor(now_ns, self._last_ns)
-            self._last_ns = now_ns
+            self._ticks.resume(self.get_clock().now().nanoseconds)
         self._rate_monitor.reset()
         self._start_ticks()
 
@@ -304,8 +303,8 @@ class IscmNode(ManagedNode, Node):
             # Re-anchor now: the angle (phase) stays continuous, the new rates apply from
             # here.  Inactive, the motion is frozen at the last tick: re-anchor there instead.
             now_ns = self.get_clock().now().nanoseconds
-            if self._timer is None and self._last_ns is not None:
-                now_ns = self._last_ns
+            if self._timer is None and self._ticks.last_ns is not None:
+                now_ns = self._ticks.last_ns
             _, velocity, acceleration = _timeline_motion(self._config)
             self._timeline.reanchor(
                 now_ns, now_ns,
@@ -326,19 +325,14 @@ class IscmNode(ManagedNode, Node):
     def _tick(self) -> None:
         # The clock handle's time point: the same ns as Clock.now(), without its Time object.
         now_ns = self.get_clock().handle.get_now().nanoseconds
-        if not self._timeline.started:
-            if self._use_sim_time and now_ns == 0:
-                return
-            self._timeline.start(now_ns)
-        elif now_ns <= self._last_ns:
-            if now_ns == self._last_ns:
-                return  # sim clock paused: no duplicate stamps
+        jumped_back_ns = self._ticks.advance(now_ns)
+        if jumped_back_ns is None:
+            return  # no /clock yet, or a paused one: no duplicate stamps
+        if jumped_back_ns:
             self.get_logger().warning(
-                f'clock jumped back {(self._last_ns - now_ns) * 1e-9:.6g} s: re-anchoring '
+                f'clock jumped back {jumped_back_ns * 1e-9:.6g} s: re-anchoring '
                 'the crank at the new time')
-            self._timeline.reanchor(now_ns, self._last_ns)
             self._rate_monitor.reset()
-        self._last_ns = now_ns
         crank = self._timeline.at(now_ns)
         if self._oscillate:
             drive = self._config.drive

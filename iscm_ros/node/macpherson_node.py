@@ -61,7 +61,7 @@ from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult
 from iscm_ros.drives.timeout import Level
 from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC,
                                 MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME, MARKERS_TOPIC)
-from iscm_ros.kinematics import CrankTimeline
+from iscm_ros.kinematics import CrankTimeline, TickClock
 from iscm_ros.node.diagnostics import (build_diagnostic_array, DriveHealth, ERROR_RATE_FRACTION,
                                        idle_status, LIFECYCLE_STATE_KEY, RateMonitor,
                                        RateStats, WARN_RATE_FRACTION)
@@ -266,7 +266,7 @@ class MacPhersonNode(ManagedNode, Node):
             raise refusal from None
         self._use_sim_time = self.get_parameter('use_sim_time').value
         self._timeline: Optional[CrankTimeline] = None
-        self._last_ns: Optional[int] = None
+        self._ticks: Optional[TickClock] = None
         self._last_sample: Optional[CornerSample] = None
         self.guarded_samples = 0
         self._rate_monitor = RateMonitor()
@@ -304,8 +304,9 @@ class MacPhersonNode(ManagedNode, Node):
         # joint_state drive has no timeline.
         self._timeline = None if config.joint_drive.mode == 'joint_state' else CrankTimeline(
             0.0, TWO_PI * config.drive.frequency, 0.0)
+        self._ticks = None if self._timeline is None else TickClock(self._timeline,
+                                                                    self._use_sim_time)
         self._design_camber = config.corner.state(0.0).camber_angle
-        self._last_ns = None
         self._last_sample = None
         self._ticks_to_markers = 1
         with qos_overrides_checked('the state topics'):
@@ -335,7 +336,7 @@ class MacPhersonNode(ManagedNode, Node):
             self.destroy_publisher(publisher)
         self._state_publisher = None
         self._markers = self._marker_publisher = None
-        self._config = self._timeline = None
+        self._config = self._timeline = self._ticks = None
 
     def _start_ticks(self) -> None:
         """Start publishing: the tick timer, or (joint_state) the drive subscription."""
@@ -362,12 +363,9 @@ class MacPhersonNode(ManagedNode, Node):
         return build_config(self._values_in_force())
 
     def _resume(self) -> None:
-        timeline = self._timeline
-        if timeline is not None and timeline.started and self._last_ns is not None:
-            # Carry the phase of the last sample to now: the shaker does not jump the pause.
-            now_ns = self.get_clock().now().nanoseconds
-            timeline.reanchor(now_ns, self._last_ns)
-            self._last_ns = now_ns
+        if self._ticks is not None:
+            # Carry the state of the last sample to now: no jump over the pause.
+            self._ticks.resume(self.get_clock().now().nanoseconds)
         self._rate_monitor.reset()
         self._start_ticks()
 
@@ -438,8 +436,8 @@ class MacPhersonNode(ManagedNode, Node):
             # Re-anchor now: the phase stays continuous, the new frequency applies from here.
             # Inactive, the shaker is frozen at the last tick: re-anchor there instead.
             now_ns = self.get_clock().now().nanoseconds
-            if self._timer is None and self._last_ns is not None:
-                now_ns = self._last_ns
+            if self._timer is None and self._ticks.last_ns is not None:
+                now_ns = self._ticks.last_ns
             self._timeline.reanchor(now_ns, now_ns,
                                     velocity=TWO_PI * self._config.drive.frequency)
         if self._config.publish_rate != old.publish_rate and self._timer is not None:
@@ -450,19 +448,14 @@ class MacPhersonNode(ManagedNode, Node):
     # --- the tick -------------------------------------------------------------------------
     def _tick(self) -> None:
         now_ns = self.get_clock().handle.get_now().nanoseconds
-        if not self._timeline.started:
-            if self._use_sim_time and now_ns == 0:
-                return
-            self._timeline.start(now_ns)
-        elif now_ns <= self._last_ns:
-            if now_ns == self._last_ns:
-                return  # sim clock paused: no duplicate stamps
+        jumped_back_ns = self._ticks.advance(now_ns)
+        if jumped_back_ns is None:
+            return  # no /clock yet, or a paused one: no duplicate stamps
+        if jumped_back_ns:
             self.get_logger().warning(
-                f'clock jumped back {(self._last_ns - now_ns) * 1e-9:.6g} s: re-anchoring '
+                f'clock jumped back {jumped_back_ns * 1e-9:.6g} s: re-anchoring '
                 'the shaker at the new time')
-            self._timeline.reanchor(now_ns, self._last_ns)
             self._rate_monitor.reset()
-        self._last_ns = now_ns
         config = self._config
         drive = config.drive
         phase, phase_rate, _ = self._timeline.at(now_ns)

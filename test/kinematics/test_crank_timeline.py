@@ -18,7 +18,8 @@ from fractions import Fraction
 import math
 
 from hypothesis import given, settings, strategies as st
-from iscm_ros.kinematics.crank_timeline import CrankTimeline, TWO_PI_DENOMINATOR, TWO_PI_NUMERATOR
+from iscm_ros.kinematics.crank_timeline import (CrankTimeline, TickClock, TWO_PI_DENOMINATOR,
+                                                TWO_PI_NUMERATOR)
 import pytest
 
 TWO_PI = Fraction(TWO_PI_NUMERATOR, TWO_PI_DENOMINATOR)
@@ -110,3 +111,37 @@ def test_reanchor_before_start_only_sets_the_rates():
     timeline.reanchor(0, 0, velocity=3.0, acceleration=1.0)
     timeline.start(0)
     assert timeline.at(10**9) == pytest.approx((4.0 - 2 * math.pi, 4.0, 1.0), abs=1e-15)
+
+
+# --- TickClock: the timer drives' clock policy ---------------------------------------------
+def test_tick_clock_waits_for_sim_time_then_starts():
+    timeline = CrankTimeline(0.5, 2.0, 0.0)
+    ticks = TickClock(timeline, sim_time=True)
+    assert ticks.advance(0) is None and not timeline.started  # no /clock yet
+    assert ticks.advance(1_000) == 0 and timeline.anchor_ns == 1_000
+    assert TickClock(CrankTimeline(0.5, 2.0, 0.0), sim_time=False).advance(0) == 0
+
+
+def test_tick_clock_skips_a_repeated_time_and_re_anchors_a_jump_back():
+    timeline = CrankTimeline(0.5, 2.0, 0.0)
+    ticks = TickClock(timeline, sim_time=False)
+    assert ticks.advance(10_000_000) == 0
+    assert ticks.advance(30_000_000) == 0
+    angle_before = timeline.at(30_000_000)[0]
+    assert ticks.advance(30_000_000) is None  # paused clock: no duplicate stamp
+    assert ticks.advance(5_000_000) == 25_000_000
+    assert ticks.last_ns == 5_000_000
+    assert timeline.at(5_000_000)[0] == angle_before  # the crank goes on from where it was
+    assert timeline.at(15_000_000)[0] == pytest.approx(angle_before + 2.0 * 0.01, abs=1e-15)
+
+
+def test_tick_clock_resume_carries_the_last_tick_over_a_pause():
+    timeline = CrankTimeline(0.0, 1.0, 0.0)
+    ticks = TickClock(timeline, sim_time=False)
+    ticks.resume(50)  # never ticked: nothing to carry
+    assert not timeline.started
+    ticks.advance(1_000_000_000)
+    angle = timeline.at(1_000_000_000)[0]
+    ticks.resume(9_000_000_000)
+    assert ticks.last_ns == 9_000_000_000
+    assert timeline.at(9_000_000_000)[0] == angle
