@@ -137,11 +137,18 @@ def check_all_received(listener: Listener, namespace: str, geometries=(DEFAULT,)
     check_valid(listener.received(f'{namespace}/joint_states'), geometries, floats)
 
 
-def assert_no_gap(joint_states, rate: float, periods: float = 3.0) -> None:
+#: A wall-clock gap longer than this is a stall of the node, not the host's scheduling:
+#: on 2 shared cores a loaded host delays a 100 Hz timer by 50-90 ms now and then.  The
+#: exact per-period behaviour is proven on a stepped sim clock (test_sim_*).
+STALL = 0.25
+
+
+def assert_no_gap(joint_states, rate: float) -> None:
+    """Assert increasing stamps and publishing that never stalls (no gap over STALL s)."""
     stamps = [stamp_ns(m) for m in joint_states]
     assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
     gaps = [(later - earlier) * 1e-9 for earlier, later in zip(stamps, stamps[1:])]
-    assert max(gaps) <= periods / rate, f'gap of {max(gaps):.4f} s at {rate} Hz'
+    assert max(gaps) <= max(STALL, 3.0 / rate), f'gap of {max(gaps):.4f} s at {rate} Hz'
 
 
 def measured_rate(joint_states) -> float:
