@@ -51,8 +51,7 @@ from typing import Any, Optional
 from diagnostic_msgs.msg import DiagnosticArray
 from iscm_ros.drives import CrankDrive, DriveResult, sine_motion_at_phase
 from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, FLOAT_TOPICS,
-                                JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, MARKERS_TOPIC,
-                                NODE_NAME)
+                                JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, NODE_NAME)
 from iscm_ros.kinematics import (CrankTimeline, loop_closure_residual, MechanismState,
                                  solve_state, TickClock)
 from iscm_ros.kinematics.closed_form import TWO_PI
@@ -72,8 +71,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.lifecycle import LifecycleNodeMixin
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from visualization_msgs.msg import MarkerArray
+from rclpy.qos import QoSProfile
 
 #: A state whose loop does not close to this fraction of L1 is never published.
 LOOP_CLOSURE_TOLERANCE = 1e-9
@@ -201,27 +199,9 @@ class IscmNode(ManagedNode, Node):
         if not self._state_publisher.serialised:
             self.get_logger().info('middleware encoding differs from CDR little endian: '
                                    'publishing typed messages')
-        # One latched topic holds the whole picture (static parts + the latest moving
-        # parts), so RViz or Foxglove joining late draws the complete mechanism.
         self._markers = MechanismMarkers(config.geometry, config.frame_id)
-        with qos_overrides_checked(MARKERS_TOPIC):
-            self._marker_publisher = self.create_publisher(
-                MarkerArray, MARKERS_TOPIC,
-                QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL),
-                qos_overriding_options=QOS_OVERRIDES)
+        self._marker_publisher = self._create_marker_publisher()
         self.get_logger().info(self._describe())
-
-    def _release_outputs(self) -> None:
-        self._stop_ticks()
-        if self._config is None:
-            return
-        for publisher in [p for p in self.publishers
-                          if p not in self._publishers_before_outputs]:
-            self.destroy_publisher(publisher)
-        self._state_publisher = None
-        self._markers = self._marker_publisher = None
-        self._config = self._timeline = self._ticks = None
 
     def _start_ticks(self) -> None:
         """Start publishing: the tick timer, or (joint_state) the drive subscription."""
@@ -234,14 +214,6 @@ class IscmNode(ManagedNode, Node):
                                  drive.timeout, drive.cutoff_frequency, drive.max_rate,
                                  start_ns=self.get_clock().now().nanoseconds)
         self._drive_input = DriveInput(self, crank_drive, self._follow)
-
-    def _stop_ticks(self) -> None:
-        if self._timer is not None:
-            self.destroy_timer(self._timer)
-            self._timer = None
-        if self._drive_input is not None:
-            self._drive_input.destroy()
-            self._drive_input = None
 
     # --- lifecycle hooks (managed only; the transitions are ManagedNode's) -----------------
     def _config_in_force(self) -> NodeConfig:

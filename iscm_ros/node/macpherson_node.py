@@ -60,7 +60,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult
 from iscm_ros.drives.timeout import Level
 from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC,
-                                MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME, MARKERS_TOPIC)
+                                MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME)
 from iscm_ros.kinematics import CrankTimeline, TickClock
 from iscm_ros.node.diagnostics import (build_diagnostic_array, DriveHealth, ERROR_RATE_FRACTION,
                                        idle_status, LIFECYCLE_STATE_KEY, RateMonitor,
@@ -81,8 +81,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.lifecycle import LifecycleNodeMixin
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from visualization_msgs.msg import MarkerArray
+from rclpy.qos import QoSProfile
 
 #: A solve whose wheel travel misses the shaker's by more than this [m] is never published.
 TRAVEL_TOLERANCE = 1e-12
@@ -319,24 +318,8 @@ class MacPhersonNode(ManagedNode, Node):
             self.get_logger().info('middleware encoding differs from CDR little endian: '
                                    'publishing typed messages')
         self._markers = MacPhersonMarkers(config.corner, config.frame_id)
-        with qos_overrides_checked(MARKERS_TOPIC):
-            self._marker_publisher = self.create_publisher(
-                MarkerArray, MARKERS_TOPIC,
-                QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL),
-                qos_overriding_options=QOS_OVERRIDES)
+        self._marker_publisher = self._create_marker_publisher()
         self.get_logger().info(self._describe())
-
-    def _release_outputs(self) -> None:
-        self._stop_ticks()
-        if self._config is None:
-            return
-        for publisher in [p for p in self.publishers
-                          if p not in self._publishers_before_outputs]:
-            self.destroy_publisher(publisher)
-        self._state_publisher = None
-        self._markers = self._marker_publisher = None
-        self._config = self._timeline = self._ticks = None
 
     def _start_ticks(self) -> None:
         """Start publishing: the tick timer, or (joint_state) the drive subscription."""
@@ -349,14 +332,6 @@ class MacPhersonNode(ManagedNode, Node):
                                    follow.cutoff_frequency, follow.max_rate,
                                    start_ns=self.get_clock().now().nanoseconds)
         self._drive_input = DriveInput(self, corner_drive, self._follow)
-
-    def _stop_ticks(self) -> None:
-        if self._timer is not None:
-            self.destroy_timer(self._timer)
-            self._timer = None
-        if self._drive_input is not None:
-            self._drive_input.destroy()
-            self._drive_input = None
 
     # --- lifecycle hooks (managed only; the transitions are ManagedNode's) -----------------
     def _config_in_force(self) -> MacPhersonConfig:

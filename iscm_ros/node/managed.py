@@ -16,17 +16,20 @@
 The lifecycle transitions of the package's managed nodes (iscm_node, macpherson_node).
 
 :class:`ManagedNode` is rclpy's ``LifecycleNodeMixin`` with its ``on_*`` callbacks
-written once, in terms of five hooks each node provides:
+written once, in terms of three hooks each node provides:
 
 =======================  ==============================================================
 hook                     what the node does in it
 =======================  ==============================================================
 ``_config_in_force()``   validate the parameters in force; raise ``ConfigError``
 ``_create_outputs(c)``   take config ``c``; create the state and marker publishers
-``_release_outputs()``   stop and destroy what ``_create_outputs`` made (idempotent)
 ``_resume()``            start publishing (timer or drive) on from the last sample
-``_stop_ticks()``        stop publishing; the motion is frozen
 =======================  ==============================================================
+
+and the output bookkeeping both nodes share, on their attributes: ``_stop_ticks()``
+(destroy the tick timer or the drive subscription: the motion is frozen),
+``_release_outputs()`` (stop, then destroy every publisher made since
+``_publishers_before_outputs`` was taken; idempotent) and ``_create_marker_publisher()``.
 
 configure validates first: a refused set is FAILURE (stays unconfigured), its one-line
 reason in the log and in ``_refusal`` for the node's diagnostics.  Any exception
@@ -40,12 +43,16 @@ from __future__ import annotations
 
 from typing import Any, Callable, Optional
 
+from iscm_ros.interface import MARKERS_TOPIC
+from iscm_ros.node.drive_input import QOS_OVERRIDES, qos_overrides_checked
 from iscm_ros.parameters import ConfigError
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from visualization_msgs.msg import MarkerArray
 
 
 class ManagedNode(LifecycleNodeMixin):
-    """Lifecycle callbacks over the hooks above; mix in before rclpy's ``Node``."""
+    """Lifecycle callbacks and output bookkeeping over the hooks above; mix in before ``Node``."""
 
     #: Whether the node runs managed (the read-only parameter ``managed``).
     managed: bool = False
@@ -64,14 +71,38 @@ class ManagedNode(LifecycleNodeMixin):
     def _create_outputs(self, config: Any) -> None:
         raise NotImplementedError
 
-    def _release_outputs(self) -> None:
-        raise NotImplementedError
-
     def _resume(self) -> None:
         raise NotImplementedError
 
+    # --- outputs ----------------------------------------------------------------------------
+    def _create_marker_publisher(self) -> Any:
+        # One latched topic holds the whole picture (static parts + the latest moving
+        # parts), so RViz or Foxglove joining late draws the complete mechanism.
+        with qos_overrides_checked(MARKERS_TOPIC):
+            return self.create_publisher(
+                MarkerArray, MARKERS_TOPIC,
+                QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL),
+                qos_overriding_options=QOS_OVERRIDES)
+
     def _stop_ticks(self) -> None:
-        raise NotImplementedError
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+            self._timer = None
+        if self._drive_input is not None:
+            self._drive_input.destroy()
+            self._drive_input = None
+
+    def _release_outputs(self) -> None:
+        self._stop_ticks()
+        if self._config is None:
+            return
+        for publisher in [p for p in self.publishers
+                          if p not in self._publishers_before_outputs]:
+            self.destroy_publisher(publisher)
+        self._state_publisher = None
+        self._markers = self._marker_publisher = None
+        self._config = self._timeline = self._ticks = None
 
     # --- transitions ----------------------------------------------------------------------
     def _transition(self, name: str, action: Callable[[], None]) -> TransitionCallbackReturn:
