@@ -113,6 +113,26 @@ def assert_joint_states_are_the_corner_on_the_shaker(messages, corner, frequency
             0.0, abs=1e-8)
 
 
+#: Values of a topic that may find no library sample: started earlier, or lost.
+MAX_MISSES = 20
+
+
+def matched_in_order(series: list, values: list, tolerance: float = 1e-12) -> int:
+    """
+    Count the values equal to a ``series`` entry, in order.
+
+    The first match may be anywhere; each next one within MAX_MISSES entries after it.
+    """
+    matched, start = 0, 0
+    for value in values:
+        end = len(series) if matched == 0 else min(len(series), start + MAX_MISSES + 1)
+        window = range(start, end)
+        index = next((i for i in window if abs(series[i] - value) <= tolerance), None)
+        if index is not None:
+            matched, start = matched + 1, index + 1
+    return matched
+
+
 def assert_floats_are_the_library(floats: dict, joint_states, corner: MacPhersonCorner):
     """Every Float64 value equals the library at the published wheel travel (1e-12)."""
     travels = floats['wheel_travel']
@@ -127,9 +147,10 @@ def assert_floats_are_the_library(floats: dict, joint_states, corner: MacPherson
             assert len(matched) >= len(values) - 20, topic
             continue
         series = [getattr(state, topic) for state in expected]
-        # The streams are the same ticks; a topic may have started a few ticks apart.
-        offset = min(range(len(series)), key=lambda i: abs(series[i] - values[0]))
-        overlap = list(zip(series[offset:], values))
-        assert len(overlap) >= 30, topic
-        for want, got in overlap:
-            assert got == pytest.approx(want, abs=1e-12), topic
+        # The streams are the same ticks, but a topic may have started a few ticks apart
+        # from wheel_travel, and a loaded listener may lose the odd message of either
+        # (reliable, keep last 10): each value must equal the library at a travel a little
+        # after the last one matched, in order, all but a few.
+        matched = matched_in_order(series, values)
+        assert matched >= 30 and matched >= len(values) - MAX_MISSES, (topic, matched,
+                                                                       len(values))

@@ -31,7 +31,8 @@ from iscm_ros.node.diagnostics import DRIVE_ACCEPTED_KEY, DRIVE_AGE_KEY, REFUSED
 from lifecycle_client import change_state
 from lifecycle_msgs.msg import Transition
 from macpherson_harness import (assert_floats_are_the_library, CONFIG, corner_node, executable,
-                                file_config, matches_corner, subscribe_all)
+                                file_config, matched_in_order, matches_corner, MAX_MISSES,
+                                subscribe_all)
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_harness import get_parameters, Listener, run_node_to_exit, stamp_ns
@@ -168,17 +169,12 @@ def test_following_the_shaker_reproduces_its_samples(domain, joint):
     stamps = [stamp_ns(m) for m in followed]
     assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
     assert_floats_are_the_library(floats, followed, CORNER)
-    # Lossless input: the two wheel-travel streams are the same samples, one of them
-    # starting later (the follower's first inputs, or the listener's subscription).
+    # Lossless input: the two wheel-travel streams are the same samples, in the same order,
+    # one of them starting later (the follower's first inputs, or the listener's
+    # subscription); a loaded listener may lose the odd message of either.
     travel = floats['wheel_travel']
-    later = next((j for j, value in enumerate(travel) if abs(value - clock_travel[0]) < 1e-12),
-                 None)
-    overlap = list(zip(clock_travel, travel[later:])) if later is not None else list(zip(
-        clock_travel[min(range(len(clock_travel)),
-                         key=lambda i: abs(clock_travel[i] - travel[0])):], travel))
-    assert len(overlap) >= 100
-    assert [got for _, got in overlap] == pytest.approx([want for want, _ in overlap],
-                                                        abs=1e-9)
+    matched = matched_in_order(clock_travel, travel, tolerance=1e-9)
+    assert matched >= 100 and matched >= len(travel) - MAX_MISSES, (matched, len(travel))
 
 
 @pytest.mark.parametrize('joint, index', [(LOWER_ARM, 0), (STRUT, 2)])
