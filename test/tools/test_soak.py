@@ -80,9 +80,10 @@ def test_theil_sen_ignores_a_step():
 
 
 @pytest.mark.slow
-def test_the_heap_stays_flat_at_1khz():
+@pytest.mark.parametrize('target', ['iscm_node', 'macpherson_node'])
+def test_the_heap_stays_flat_at_1khz(target):
     result = run_soak(SOAK_S, RATE_HZ, WARMUP_S, SAMPLE_PERIOD_S,
-                      warmup_messages=WARMUP_MESSAGES)
+                      warmup_messages=WARMUP_MESSAGES, target=TARGETS[target])
     assert result.error is None, result.error + result.stderr_tail
     assert len(result.samples) >= SOAK_S / SAMPLE_PERIOD_S
     assert all(sample.heap_bytes for sample in result.samples)
