@@ -80,14 +80,18 @@ def test_theil_sen_ignores_a_step():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('target', ['iscm_node', 'macpherson_node'])
-def test_the_heap_stays_flat_at_1khz(target):
-    result = run_soak(SOAK_S, RATE_HZ, WARMUP_S, SAMPLE_PERIOD_S,
+@pytest.mark.parametrize('target, rate', [('iscm_node', RATE_HZ), ('macpherson_node', RATE_HZ),
+                                          ('iscm_node_flood', FLOOD_RATE_HZ)],
+                         ids=['iscm_node', 'macpherson_node', 'joint_state_flood'])
+def test_the_heap_stays_flat(target, rate):
+    """The timer loops at 1 kHz, and the joint_state drive under a 10 kHz input flood."""
+    result = run_soak(SOAK_S, rate, WARMUP_S, SAMPLE_PERIOD_S,
                       warmup_messages=WARMUP_MESSAGES, target=TARGETS[target])
     assert result.error is None, result.error + result.stderr_tail
     assert len(result.samples) >= SOAK_S / SAMPLE_PERIOD_S
     assert all(sample.heap_bytes for sample in result.samples)
-    assert result.messages >= 0.5 * RATE_HZ * SOAK_S, result.to_dict()
+    # A flood's outputs are the inputs the node took: fewer than offered, but flowing.
+    assert result.messages >= 0.5 * min(rate, RATE_HZ) * SOAK_S, result.to_dict()
     slope = result.heap_slope_bytes_per_s
     assert abs(slope) < FLAT_BYTES_PER_S, (
         f'heap slope {slope:+.1f} B/s after {WARMUP_S:g} s warm-up; samples '
