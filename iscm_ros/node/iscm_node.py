@@ -48,15 +48,13 @@ import math
 import sys
 from typing import Any, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray
 from iscm_ros.drives import CrankDrive, DriveResult, sine_motion_at_phase
-from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, FLOAT_TOPICS,
-                                JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, NODE_NAME)
+from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS,
+                                NODE_NAME)
 from iscm_ros.kinematics import (CrankTimeline, loop_closure_residual, MechanismState,
                                  solve_state, TickClock)
 from iscm_ros.kinematics.closed_form import TWO_PI
-from iscm_ros.node.diagnostics import (build_diagnostic_array, build_status, idle_status,
-                                       RateMonitor)
+from iscm_ros.node.diagnostics import build_diagnostic_array, build_status, idle_status
 from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
                                        qos_overrides_checked)
 from iscm_ros.node.managed import ManagedNode
@@ -66,36 +64,20 @@ from iscm_ros.node.state_publisher import StatePublisher
 from iscm_ros.parameters import (build_config, ConfigError, NodeConfig, PARAMETERS, SPECS,
                                  unknown_parameter_warnings)
 from iscm_ros.parameters.iscm_node import DRIVE_LIMIT_PARAMETERS
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-from rclpy.exceptions import ParameterException
-from rclpy.lifecycle import LifecycleNodeMixin
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile
 
 #: A state whose loop does not close to this fraction of L1 is never published.
 LOOP_CLOSURE_TOLERANCE = 1e-9
 RUNTIME_CRANK_PARAMETERS = ('crank_velocity', 'crank_acceleration')
 #: Per drive.mode, the parameters whose change re-anchors the timeline.
 RETIMING_PARAMETERS = {'clock': RUNTIME_CRANK_PARAMETERS, 'oscillate': ('drive.frequency',)}
-DIAGNOSTICS_PERIOD = 1.0
 #: Time-derivative order of each Float64 topic: what a driven sample may not know yet.
 FLOAT_TOPIC_ORDERS = {
     'coupler_length': 0, 'coupler_velocity': 1, 'coupler_acceleration': 2,
     'slider_angle': 0, 'slider_angular_velocity': 1, 'slider_angular_acceleration': 2,
 }
-
-
-def _descriptor(name: str) -> ParameterDescriptor:
-    spec = SPECS[name]
-    # Dynamic typing lets a wrongly typed set_parameters reach our validation, whose
-    # reason names the parameter and the fix (rclpy's own says only the two types).
-    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
-                                     dynamic_typing=True)
-    if spec.maximum is not None:
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=spec.minimum, to_value=spec.maximum, step=0.0)]
-    return descriptor
 
 
 def is_publishable(state: MechanismState, config: NodeConfig) -> bool:
@@ -116,59 +98,9 @@ class IscmNode(ManagedNode, Node):
     """
 
     def __init__(self, **kwargs: Any) -> None:
-        Node.__init__(self, NODE_NAME, **kwargs)
-        for warning in unknown_parameter_warnings(self._parameter_overrides):
-            self.get_logger().warning(warning)
-        startup = {name: parameter.value for name, parameter in self._parameter_overrides.items()}
-        SPECS['managed'].check(startup.get('managed', False))
-        self.managed: bool = startup.get('managed', False)
-        # The one validation of the start-up values: those rcl resolved (file-key matching,
-        # precedence), checked before declaring so a refusal names the rule, not a type.
-        # A managed node reports a refusal at configure instead, and stays up.
-        self._config: Optional[NodeConfig] = None
-        #: Why the last configure failed (a managed node's diagnostics say it).
-        self._refusal: Optional[str] = None
-        refusal = None
-        try:
-            config = build_config(startup)
-        except ConfigError as error:
-            if not self.managed:
-                raise
-            refusal = error
-        try:
-            self.declare_parameters('', [(spec.name, spec.default, _descriptor(spec.name))
-                                         for spec in PARAMETERS])
-        except ParameterException:
-            if refusal is None:
-                raise
-            # A double outside its descriptor range: no parameter can hold it, so even a
-            # managed node cannot start with it.
-            raise refusal from None
-        self._use_sim_time = self.get_parameter('use_sim_time').value
-        self._timeline: Optional[CrankTimeline] = None
-        self._ticks: Optional[TickClock] = None
         self._last_state: Optional[MechanismState] = None
-        self.guarded_samples = 0
-        self._rate_monitor = RateMonitor()
-        self._timer = None
-        self._drive_input: Optional[DriveInput] = None
-        with qos_overrides_checked(DIAGNOSTICS_TOPIC):
-            self._diagnostics_publisher = self.create_publisher(
-                DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH),
-                qos_overriding_options=QOS_OVERRIDES)
-        self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
-                                                    self._publish_diagnostics)
-        self.add_on_set_parameters_callback(self._validate_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
-        if self.managed:
-            LifecycleNodeMixin.__init__(self)
-            self.get_logger().info('managed node: unconfigured, waiting for configure')
-        else:
-            self._create_outputs(config)
-            self._start_ticks()
-        if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
-            # Timers on ROS time do not fire before the first /clock message.
-            self.get_logger().info('use_sim_time is true: waiting for /clock')
+        self._start_node(NODE_NAME, SPECS, PARAMETERS, build_config, unknown_parameter_warnings,
+                         **kwargs)
 
     @property
     def config(self) -> Optional[NodeConfig]:

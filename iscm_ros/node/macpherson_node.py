@@ -56,15 +56,14 @@ import math
 import sys
 from typing import Any, NamedTuple, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult
 from iscm_ros.drives.timeout import Level
-from iscm_ros.interface import (DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC,
-                                MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME)
+from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME
 from iscm_ros.kinematics import CrankTimeline, TickClock
 from iscm_ros.node.diagnostics import (build_diagnostic_array, DriveHealth, ERROR_RATE_FRACTION,
-                                       idle_status, LIFECYCLE_STATE_KEY, RateMonitor,
-                                       RateStats, WARN_RATE_FRACTION)
+                                       idle_status, LIFECYCLE_STATE_KEY, RateStats,
+                                       WARN_RATE_FRACTION)
 from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
                                        qos_overrides_checked)
 from iscm_ros.node.macpherson_markers import MacPhersonMarkers
@@ -76,16 +75,12 @@ from iscm_ros.parameters.macpherson_node import (build_config, DRIVE_LIMIT_PARAM
                                                  MacPhersonConfig, PARAMETERS, plain, SPECS,
                                                  unknown_parameter_warnings)
 from iscm_ros.suspension import CornerState, MacPhersonCorner, SuspensionError
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
-from rclpy.exceptions import ParameterException
-from rclpy.lifecycle import LifecycleNodeMixin
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSProfile
 
 #: A solve whose wheel travel misses the shaker's by more than this [m] is never published.
 TRAVEL_TOLERANCE = 1e-12
-DIAGNOSTICS_PERIOD = 1.0
 TWO_PI = 2.0 * math.pi
 
 
@@ -217,18 +212,6 @@ def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
     return status
 
 
-def _descriptor(name: str) -> ParameterDescriptor:
-    spec = SPECS[name]
-    # Dynamic typing lets a wrongly typed set_parameters reach our validation, whose
-    # reason names the parameter and the fix (rclpy's own says only the two types).
-    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
-                                     dynamic_typing=True)
-    if spec.maximum is not None:
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=spec.minimum, to_value=spec.maximum, step=0.0)]
-    return descriptor
-
-
 class MacPhersonNode(ManagedNode, Node):
     """
     Publishes joint_states and the Float64 outputs of one MacPherson corner.
@@ -238,55 +221,10 @@ class MacPhersonNode(ManagedNode, Node):
     """
 
     def __init__(self, **kwargs: Any) -> None:
-        Node.__init__(self, MACPHERSON_NODE_NAME, **kwargs)
-        for warning in unknown_parameter_warnings(self._parameter_overrides):
-            self.get_logger().warning(warning)
-        startup = {name: parameter.value for name, parameter in self._parameter_overrides.items()}
-        SPECS['managed'].check(startup.get('managed', False))
-        self.managed: bool = startup.get('managed', False)
-        # The one validation of the start-up values, those rcl resolved, before declaring.
-        # A managed node reports a refusal at configure instead, and stays up.
-        self._config: Optional[MacPhersonConfig] = None
-        self._validated: Optional[MacPhersonConfig] = None
-        refusal = None
-        try:
-            config = build_config(startup)
-        except ConfigError as error:
-            if not self.managed:
-                raise
-            refusal = error
-        try:
-            self.declare_parameters('', [(spec.name, spec.default, _descriptor(spec.name))
-                                         for spec in PARAMETERS])
-        except ParameterException:
-            if refusal is None:
-                raise
-            # A double outside its descriptor range: no parameter can hold it.
-            raise refusal from None
-        self._use_sim_time = self.get_parameter('use_sim_time').value
-        self._timeline: Optional[CrankTimeline] = None
-        self._ticks: Optional[TickClock] = None
         self._last_sample: Optional[CornerSample] = None
-        self.guarded_samples = 0
-        self._rate_monitor = RateMonitor()
-        self._timer = None
-        self._drive_input: Optional[DriveInput] = None
-        with qos_overrides_checked(DIAGNOSTICS_TOPIC):
-            self._diagnostics_publisher = self.create_publisher(
-                DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH),
-                qos_overriding_options=QOS_OVERRIDES)
-        self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
-                                                    self._publish_diagnostics)
-        self.add_on_set_parameters_callback(self._validate_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
-        if self.managed:
-            LifecycleNodeMixin.__init__(self)
-            self.get_logger().info('managed node: unconfigured, waiting for configure')
-        else:
-            self._create_outputs(config)
-            self._start_ticks()
-        if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
-            self.get_logger().info('use_sim_time is true: waiting for /clock')
+        self._validated: Optional[MacPhersonConfig] = None
+        self._start_node(MACPHERSON_NODE_NAME, SPECS, PARAMETERS, build_config,
+                         unknown_parameter_warnings, **kwargs)
 
     @property
     def config(self) -> Optional[MacPhersonConfig]:

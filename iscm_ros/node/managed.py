@@ -30,6 +30,8 @@ and the output bookkeeping both nodes share, on their attributes: ``_stop_ticks(
 (destroy the tick timer or the drive subscription: the motion is frozen),
 ``_release_outputs()`` (stop, then destroy every publisher made since
 ``_publishers_before_outputs`` was taken; idempotent) and ``_create_marker_publisher()``.
+Both nodes start through ``_start_node`` (validate the start-up values once, declare the
+parameters with :func:`parameter_descriptor`, /diagnostics, then start or wait unconfigured).
 
 configure validates first: a refused set is FAILURE (stays unconfigured), its one-line
 reason in the log and in ``_refusal`` for the node's diagnostics.  Any exception
@@ -41,14 +43,33 @@ mixin does nothing until the node calls ``LifecycleNodeMixin.__init__`` (only wh
 
 from __future__ import annotations
 
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
 
-from iscm_ros.interface import MARKERS_TOPIC
+from diagnostic_msgs.msg import DiagnosticArray
+from iscm_ros.interface import DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, MARKERS_TOPIC
+from iscm_ros.node.diagnostics import RateMonitor
 from iscm_ros.node.drive_input import QOS_OVERRIDES, qos_overrides_checked
-from iscm_ros.parameters import ConfigError
+from iscm_ros.parameters import ConfigError, ParameterSpec
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.exceptions import ParameterException
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
+from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
+
+DIAGNOSTICS_PERIOD = 1.0
+
+
+def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
+    """Return the descriptor of ``spec``: its description, read-only flag and range."""
+    # Dynamic typing lets a wrongly typed set_parameters reach our validation, whose
+    # reason names the parameter and the fix (rclpy's own says only the two types).
+    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
+                                     dynamic_typing=True)
+    if spec.maximum is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=spec.minimum, to_value=spec.maximum, step=0.0)]
+    return descriptor
 
 
 class ManagedNode(LifecycleNodeMixin):
@@ -58,6 +79,65 @@ class ManagedNode(LifecycleNodeMixin):
     managed: bool = False
     #: Why the last configure failed, None after a successful one (for the diagnostics).
     _refusal: Optional[str] = None
+
+    def _start_node(self, name: str, specs: Mapping[str, ParameterSpec],
+                    parameters: Sequence[ParameterSpec],
+                    build_config: Callable[[Mapping[str, Any]], Any],
+                    unknown_parameter_warnings: Callable[[Iterable[Any]], list[str]],
+                    **kwargs: Any) -> None:
+        """
+        Initialise the node ``name``: validate, declare, publish diagnostics, start.
+
+        The one validation of the start-up values: those rcl resolved (file-key matching,
+        precedence), checked before declaring so a refusal names the rule, not a type.  A
+        managed node reports a refusal at configure instead, and stays up unconfigured;
+        an unmanaged one creates its outputs and starts publishing.
+        """
+        Node.__init__(self, name, **kwargs)
+        for warning in unknown_parameter_warnings(self._parameter_overrides):
+            self.get_logger().warning(warning)
+        startup = {key: parameter.value for key, parameter in self._parameter_overrides.items()}
+        specs['managed'].check(startup.get('managed', False))
+        self.managed = startup.get('managed', False)
+        self._config = None
+        refusal = None
+        try:
+            config = build_config(startup)
+        except ConfigError as error:
+            if not self.managed:
+                raise
+            refusal = error
+        try:
+            self.declare_parameters('', [(spec.name, spec.default, parameter_descriptor(spec))
+                                         for spec in parameters])
+        except ParameterException:
+            if refusal is None:
+                raise
+            # A double outside its descriptor range: no parameter can hold it, so even a
+            # managed node cannot start with it.
+            raise refusal from None
+        self._use_sim_time = self.get_parameter('use_sim_time').value
+        self._timeline = self._ticks = None
+        self.guarded_samples = 0
+        self._rate_monitor = RateMonitor()
+        self._timer = self._drive_input = None
+        with qos_overrides_checked(DIAGNOSTICS_TOPIC):
+            self._diagnostics_publisher = self.create_publisher(
+                DiagnosticArray, DIAGNOSTICS_TOPIC, QoSProfile(depth=DIAGNOSTICS_QOS_DEPTH),
+                qos_overriding_options=QOS_OVERRIDES)
+        self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
+                                                    self._publish_diagnostics)
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+        if self.managed:
+            LifecycleNodeMixin.__init__(self)
+            self.get_logger().info('managed node: unconfigured, waiting for configure')
+        else:
+            self._create_outputs(config)
+            self._start_ticks()
+        if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
+            # Timers on ROS time do not fire before the first /clock message.
+            self.get_logger().info('use_sim_time is true: waiting for /clock')
 
     @property
     def lifecycle_state(self) -> Optional[str]:
