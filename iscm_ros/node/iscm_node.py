@@ -55,12 +55,10 @@ from iscm_ros.kinematics import (CrankTimeline, loop_closure_residual, Mechanism
                                  solve_state, TickClock)
 from iscm_ros.kinematics.closed_form import TWO_PI
 from iscm_ros.node.diagnostics import build_diagnostic_array, build_status, idle_status
-from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
-                                       qos_overrides_checked)
+from iscm_ros.node.drive_input import DriveInput, is_qos_override
 from iscm_ros.node.managed import ManagedNode
 from iscm_ros.node.markers import MechanismMarkers
 from iscm_ros.node.runtime import run
-from iscm_ros.node.state_publisher import StatePublisher
 from iscm_ros.parameters import (build_config, ConfigError, NodeConfig, PARAMETERS, SPECS,
                                  unknown_parameter_warnings)
 from iscm_ros.parameters.iscm_node import DRIVE_LIMIT_PARAMETERS
@@ -123,14 +121,9 @@ class IscmNode(ManagedNode, Node):
         # Every publisher made from here on is an output (StatePublisher keeps only their
         # publish methods): cleanup destroys them all, also after a failure half-way.
         self._publishers_before_outputs = set(self.publishers)
-        with qos_overrides_checked('the state topics'):
-            self._state_publisher = StatePublisher(
-                self, MechanismState._fields, config.joint_names, JOINT_POSITION_FIELDS,
-                JOINT_VELOCITY_FIELDS, FLOAT_TOPICS, qos_overriding_options=QOS_OVERRIDES,
-                float_orders=[FLOAT_TOPIC_ORDERS[topic] for topic in FLOAT_TOPICS])
-        if not self._state_publisher.serialised:
-            self.get_logger().info('middleware encoding differs from CDR little endian: '
-                                   'publishing typed messages')
+        self._state_publisher = self._create_state_publisher(
+            MechanismState._fields, config.joint_names, JOINT_POSITION_FIELDS,
+            JOINT_VELOCITY_FIELDS, FLOAT_TOPICS, FLOAT_TOPIC_ORDERS)
         self._markers = MechanismMarkers(config.geometry, config.frame_id)
         self._marker_publisher = self._create_marker_publisher()
         self.get_logger().info(self._describe())
@@ -140,7 +133,7 @@ class IscmNode(ManagedNode, Node):
         config = self._config
         drive = config.drive
         if drive.mode != 'joint_state':
-            self._timer = self.create_timer(1.0 / config.publish_rate, self._tick)
+            self._start_timer(1.0 / config.publish_rate, self._tick)
             return
         crank_drive = CrankDrive(config.geometry, drive.role, drive.joint, drive.crank_side,
                                  drive.timeout, drive.cutoff_frequency, drive.max_rate,

@@ -64,12 +64,10 @@ from iscm_ros.kinematics import CrankTimeline, TickClock
 from iscm_ros.node.diagnostics import (build_diagnostic_array, DriveHealth, ERROR_RATE_FRACTION,
                                        idle_status, LIFECYCLE_STATE_KEY, RateStats,
                                        WARN_RATE_FRACTION)
-from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
-                                       qos_overrides_checked)
+from iscm_ros.node.drive_input import DriveInput, is_qos_override
 from iscm_ros.node.macpherson_markers import MacPhersonMarkers
 from iscm_ros.node.managed import ManagedNode
 from iscm_ros.node.runtime import run
-from iscm_ros.node.state_publisher import StatePublisher
 from iscm_ros.parameters import ConfigError
 from iscm_ros.parameters.macpherson_node import (build_config, DRIVE_LIMIT_PARAMETERS,
                                                  MacPhersonConfig, PARAMETERS, plain, SPECS,
@@ -246,15 +244,9 @@ class MacPhersonNode(ManagedNode, Node):
         self._design_camber = config.corner.state(0.0).camber_angle
         self._last_sample = None
         self._ticks_to_markers = 1
-        with qos_overrides_checked('the state topics'):
-            self._state_publisher = StatePublisher(
-                self, CornerSample._fields, config.joint_names, JOINT_POSITION_FIELDS,
-                JOINT_VELOCITY_FIELDS, MACPHERSON_FLOAT_TOPICS,
-                qos_overriding_options=QOS_OVERRIDES,
-                float_orders=[FLOAT_TOPIC_ORDERS[topic] for topic in MACPHERSON_FLOAT_TOPICS])
-        if not self._state_publisher.serialised:
-            self.get_logger().info('middleware encoding differs from CDR little endian: '
-                                   'publishing typed messages')
+        self._state_publisher = self._create_state_publisher(
+            CornerSample._fields, config.joint_names, JOINT_POSITION_FIELDS,
+            JOINT_VELOCITY_FIELDS, MACPHERSON_FLOAT_TOPICS, FLOAT_TOPIC_ORDERS)
         self._markers = MacPhersonMarkers(config.corner, config.frame_id)
         self._marker_publisher = self._create_marker_publisher()
         self.get_logger().info(self._describe())
@@ -264,7 +256,7 @@ class MacPhersonNode(ManagedNode, Node):
         config = self._config
         follow = config.joint_drive
         if follow.mode != 'joint_state':
-            self._timer = self.create_timer(1.0 / config.publish_rate, self._tick)
+            self._start_timer(1.0 / config.publish_rate, self._tick)
             return
         corner_drive = CornerDrive(config.corner, follow.role, follow.joint, follow.timeout,
                                    follow.cutoff_frequency, follow.max_rate,

@@ -26,8 +26,11 @@ hook                     what the node does in it
 ``_resume()``            start publishing (timer or drive) on from the last sample
 =======================  ==============================================================
 
-and the output bookkeeping both nodes share, on their attributes: ``_stop_ticks()``
-(destroy the tick timer or the drive subscription: the motion is frozen),
+and the output bookkeeping both nodes share, on their attributes: ``_start_timer()``
+(the tick timer: on the process's :class:`~iscm_ros.node.tick_loop.TickLoop` for
+wall-clock ticks under :func:`~iscm_ros.node.runtime.run`, else an rclpy timer),
+``_create_state_publisher()`` (the state topics, with their QoS overrides),
+``_stop_ticks()`` (destroy the tick timer or the drive subscription: the motion is frozen),
 ``_release_outputs()`` (stop, then destroy every publisher made since
 ``_publishers_before_outputs`` was taken; idempotent) and ``_create_marker_publisher()``.
 Both nodes start through ``_start_node`` (validate the start-up values once, declare the
@@ -49,6 +52,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from iscm_ros.interface import DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, MARKERS_TOPIC
 from iscm_ros.node.diagnostics import RateMonitor
 from iscm_ros.node.drive_input import QOS_OVERRIDES, qos_overrides_checked
+from iscm_ros.node.state_publisher import StatePublisher
+from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import ConfigError, ParameterSpec
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import ParameterException
@@ -84,14 +89,15 @@ class ManagedNode(LifecycleNodeMixin):
                     parameters: Sequence[ParameterSpec],
                     build_config: Callable[[Mapping[str, Any]], Any],
                     unknown_parameter_warnings: Callable[[Iterable[Any]], list[str]],
-                    **kwargs: Any) -> None:
+                    tick_loop: Optional[TickLoop] = None, **kwargs: Any) -> None:
         """
         Initialise the node ``name``: validate, declare, publish diagnostics, start.
 
         The one validation of the start-up values: those rcl resolved (file-key matching,
         precedence), checked before declaring so a refusal names the rule, not a type.  A
         managed node reports a refusal at configure instead, and stays up unconfigured;
-        an unmanaged one creates its outputs and starts publishing.
+        an unmanaged one creates its outputs and starts publishing.  ``tick_loop``: the
+        spin loop's timers (None: the node ticks on rclpy timers, in any executor).
         """
         Node.__init__(self, name, **kwargs)
         for warning in unknown_parameter_warnings(self._parameter_overrides):
@@ -117,6 +123,8 @@ class ManagedNode(LifecycleNodeMixin):
             # managed node cannot start with it.
             raise refusal from None
         self._use_sim_time = self.get_parameter('use_sim_time').value
+        # Sim time ticks on /clock, which only an rclpy timer follows.
+        self._tick_loop = None if self._use_sim_time else tick_loop
         self._timeline = self._ticks = None
         self.guarded_samples = 0
         self._rate_monitor = RateMonitor()
@@ -155,6 +163,21 @@ class ManagedNode(LifecycleNodeMixin):
         raise NotImplementedError
 
     # --- outputs ----------------------------------------------------------------------------
+    def _create_state_publisher(self, state_fields: Sequence[str], joint_names: Sequence[str],
+                                position_fields: Sequence[str], velocity_fields: Sequence[str],
+                                float_topics: Sequence[str],
+                                topic_orders: Mapping[str, int]) -> StatePublisher:
+        """Return the state topics' publisher (``topic_orders``: each topic's derivative order)."""
+        with qos_overrides_checked('the state topics'):
+            publisher = StatePublisher(
+                self, state_fields, joint_names, position_fields, velocity_fields, float_topics,
+                qos_overriding_options=QOS_OVERRIDES,
+                float_orders=[topic_orders[topic] for topic in float_topics])
+        if not publisher.serialised:
+            self.get_logger().info('middleware encoding differs from CDR little endian: '
+                                   'publishing typed messages')
+        return publisher
+
     def _create_marker_publisher(self) -> Any:
         # One latched topic holds the whole picture (static parts + the latest moving
         # parts), so RViz or Foxglove joining late draws the complete mechanism.
@@ -165,9 +188,18 @@ class ManagedNode(LifecycleNodeMixin):
                            durability=DurabilityPolicy.TRANSIENT_LOCAL),
                 qos_overriding_options=QOS_OVERRIDES)
 
+    def _start_timer(self, period_s: float, callback: Callable[[], None]) -> None:
+        if self._tick_loop is not None:
+            self._timer = self._tick_loop.create_timer(period_s, callback)
+        else:
+            self._timer = self.create_timer(period_s, callback)
+
     def _stop_ticks(self) -> None:
         if self._timer is not None:
-            self.destroy_timer(self._timer)
+            if self._tick_loop is not None:
+                self._tick_loop.destroy_timer(self._timer)
+            else:
+                self.destroy_timer(self._timer)
             self._timer = None
         if self._drive_input is not None:
             self._drive_input.destroy()

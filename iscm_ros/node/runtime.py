@@ -27,6 +27,7 @@ import sys
 from typing import Any, Callable, Mapping, Optional
 
 from iscm_ros.interface import EXECUTORS
+from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import check_ros_arguments, ConfigError, ParameterSpec
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -74,18 +75,25 @@ def make_executor(name: str) -> Executor:
     return SingleThreadedExecutor()
 
 
-def spin_until_shutdown(executor: Executor, stop: Future) -> None:
+def spin_until_shutdown(executor: Executor, stop: Future,
+                        tick_loop: Optional[TickLoop] = None) -> None:
     """
-    Spin until ``stop`` completes or the context shuts down.
+    Spin until ``stop`` completes or the context shuts down, running ``tick_loop``'s timers.
 
     rclpy 7.1's EventsExecutor.spin() and its unbounded spin_until_future_complete() run
     no timer and busy-spin, and each bounded spin_until_future_complete() leaves 24 B
     behind (the SingleThreadedExecutor's ~500 B: a done-callback on ``stop`` per call);
     spin_once() with a timeout leaks nothing and lets a signal end the loop within
-    :data:`SPIN_SLICE` (docs: README "Long runs").
+    :data:`SPIN_SLICE` (docs: README "Long runs").  Each wait ends at the next deadline
+    of ``tick_loop`` at the latest, whose due timers run between two ``spin_once``.
     """
     while not stop.done() and rclpy.ok():
-        executor.spin_once(timeout_sec=SPIN_SLICE)
+        timeout = SPIN_SLICE
+        if tick_loop is not None:
+            next_due = tick_loop.run_due()
+            if next_due is not None:
+                timeout = min(timeout, next_due)
+        executor.spin_once(timeout_sec=timeout)
 
 
 def _init(args: Optional[list[str]]) -> None:
@@ -103,7 +111,7 @@ def _one_line(error: Exception) -> str:
     return ' '.join(_RCL_LOCATION.sub('', str(error)).split())
 
 
-def run(node_factory: Callable[[], Node], specs: Mapping[str, ParameterSpec],
+def run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
         logger_name: str, args: Optional[list[str]] = None) -> int:
     """
     Run one node until SIGINT/SIGTERM: 0 on a clean shutdown, 1 on bad start-up input.
@@ -111,7 +119,8 @@ def run(node_factory: Callable[[], Node], specs: Mapping[str, ParameterSpec],
     The node validates its parameters once, in ``node_factory``, on the values rcl
     resolved; before rcl, :func:`~iscm_ros.parameters.check_ros_arguments` checks only
     what rcl would refuse without a reason or drop without a word.  The executor is
-    the one the node's ``executor`` parameter names.
+    the one the node's ``executor`` parameter names.  ``node_factory(tick_loop=...)``
+    gets the loop's :class:`~iscm_ros.node.tick_loop.TickLoop` for its wall-clock ticks.
     """
     logger = rclpy.logging.get_logger(logger_name)
     shutdown = ShutdownRequest()
@@ -123,11 +132,12 @@ def run(node_factory: Callable[[], Node], specs: Mapping[str, ParameterSpec],
         logger.fatal(f'cannot start: {_one_line(error)}')
         return 1
     node = executor = None
+    tick_loop = TickLoop()
     try:
-        node = node_factory()
+        node = node_factory(tick_loop=tick_loop)
         executor = make_executor(node.get_parameter('executor').value)
         executor.add_node(node)
-        spin_until_shutdown(executor, shutdown.future)
+        spin_until_shutdown(executor, shutdown.future, tick_loop)
     except (ConfigError, ParameterException) as error:
         logger.fatal(f'invalid parameters: {_one_line(error)}')
         return 1
