@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Pre-serialised JointState and Float64 messages (XCDR1, little endian).
+Pre-serialised JointState and Float64 messages (XCDR1, little endian), both ways.
 
 Publishing bytes skips rclpy's per-publish conversion of the Python message
 into a C struct and its serialisation: one ``struct.pack`` per message
@@ -22,16 +22,26 @@ JointState the stamp, the (constant) frame id and joint names, then
 position and velocity as one double per joint each and an empty effort.
 :func:`packers_agree` checks the bytes against rclpy's own deserialisation,
 so a middleware with another encoding falls back to typed publishing.
+
+Taking a JointState raw and reading it with :func:`unpack_joint_state` skips
+rclpy's conversion into a Python message (its generated setters check every
+field), which iscm-bench measured at a fifth of a driven node's CPU;
+:func:`unpacker_agrees` checks it against rclpy's serialisation, and bytes it
+cannot read (another encoding) go to rclpy's deserialisation instead.
 """
 
 from __future__ import annotations
 
 import struct
-from typing import Callable, Sequence
+from typing import Callable, NamedTuple, Sequence
 
 #: Encapsulation header: plain CDR, little endian (rmw_fastrtps and rmw_cyclonedds).
 CDR_LE = b'\x00\x01\x00\x00'
 _FLOAT64 = struct.Struct('<4sd')
+_UINT32 = struct.Struct('<I')
+_STAMP = struct.Struct('<iI')
+#: Bytes before the data: offsets in the data are aligned relative to its start.
+_ENCAPSULATION = len(CDR_LE)
 #: ``pack(sec, nanosec, positions, velocities) -> bytes``, one position and velocity per joint.
 JointStatePacker = Callable[[int, int, Sequence[float], Sequence[float]], bytes]
 
@@ -97,3 +107,82 @@ def packers_agree(pack_joint_state: JointStatePacker, names: Sequence[str]) -> b
             and list(joint_state.position) == positions
             and list(joint_state.velocity) == velocities
             and len(joint_state.effort) == 0 and number.data == -2.5)
+
+
+class JointStateFields(NamedTuple):
+    """The fields of a JointState a drive reads."""
+
+    stamp_ns: int
+    names: tuple[str, ...]
+    positions: tuple[float, ...]
+    velocities: tuple[float, ...]
+
+
+def _aligned(offset: int, alignment: int) -> int:
+    return offset + (-(offset - _ENCAPSULATION) % alignment)
+
+
+def _read_count(data: bytes, offset: int) -> tuple[int, int]:
+    """Return a sequence length at ``offset`` (4-aligned) and the offset after it."""
+    offset = _aligned(offset, 4)
+    (count,) = _UINT32.unpack_from(data, offset)
+    if count > len(data):
+        raise ValueError(f'sequence length {count} beyond a {len(data)}-byte message')
+    return count, offset + 4
+
+
+def _read_string(data: bytes, offset: int) -> tuple[str, int]:
+    length, offset = _read_count(data, offset)
+    end = offset + length
+    if length == 0 or end > len(data) or data[end - 1] != 0:
+        raise ValueError(f'string of {length} bytes at {offset} is not NUL-terminated data')
+    return data[offset:end - 1].decode(), end
+
+
+def _read_doubles(data: bytes, offset: int) -> tuple[tuple[float, ...], int]:
+    count, offset = _read_count(data, offset)
+    if count == 0:
+        return (), offset  # an empty sequence has no alignment for its elements
+    offset = _aligned(offset, 8)
+    return struct.unpack_from(f'<{count}d', data, offset), offset + 8 * count
+
+
+def unpack_joint_state(data: bytes) -> JointStateFields:
+    """
+    Read the stamp, names, positions and velocities of a serialised JointState.
+
+    Raises ValueError for bytes that are not a little-endian XCDR1 JointState (another
+    encoding, truncated or corrupt data); effort is not read.
+    """
+    if data[:2] != CDR_LE[:2]:
+        raise ValueError(f'encapsulation {bytes(data[:2]).hex()} is not CDR little endian')
+    try:
+        sec, nanosec = _STAMP.unpack_from(data, _ENCAPSULATION)
+        _, offset = _read_string(data, _ENCAPSULATION + _STAMP.size)  # frame_id
+        count, offset = _read_count(data, offset)
+        names = []
+        for _ in range(count):
+            name, offset = _read_string(data, offset)
+            names.append(name)
+        positions, offset = _read_doubles(data, offset)
+        velocities, _ = _read_doubles(data, offset)
+    except struct.error as error:  # not a ValueError
+        raise ValueError(f'truncated JointState ({len(data)} bytes): {error}') from None
+    return JointStateFields(sec * 1_000_000_000 + nanosec, tuple(names), positions, velocities)
+
+
+def unpacker_agrees() -> bool:
+    """Return True when :func:`unpack_joint_state` reads what rclpy serialises."""
+    from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
+
+    message = JointState(name=['a', 'joint_b', ''], position=[1.5, -2.0, 3.0],
+                         velocity=[0.25, 0.0, -1.0], effort=[7.0])
+    message.header.stamp.sec, message.header.stamp.nanosec = 12, 345
+    message.header.frame_id = 'frame'
+    try:
+        fields = unpack_joint_state(serialize_message(message))
+    except Exception:  # noqa: B902 - any failure means: take typed messages
+        return False
+    return fields == JointStateFields(12_000_000_345, ('a', 'joint_b', ''), (1.5, -2.0, 3.0),
+                                      (0.25, 0.0, -1.0))

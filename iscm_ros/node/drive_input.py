@@ -17,6 +17,8 @@ The ``drive_joint_states`` input of a driven node, and QoS overrides the ROS 2 w
 
 :class:`DriveInput` owns the subscription (``sensor_msgs/JointState``, relative name,
 KEEP_LAST depth 1, best effort, overridable through ``qos_overrides.<topic>.subscription.*``)
+-- taken raw and read by :func:`~iscm_ros.node.cdr.unpack_joint_state` when the start-up
+self-check (:func:`~iscm_ros.node.cdr.unpacker_agrees`) passes, typed otherwise --
 and hands every message to a pure drive (:class:`~iscm_ros.drives.CrankDrive` or any
 object with the same ``offer``/``age``/``gate``): an accepted sample goes to the node's
 callback, a refused one is counted by the drive's gate and logged as one WARN line per
@@ -33,17 +35,19 @@ from __future__ import annotations
 from contextlib import contextmanager
 from copy import copy
 import time
-from typing import Any, Callable, Iterator, Protocol, Sequence
+from typing import Any, Callable, Iterator, Optional, Protocol, Sequence
 
 from iscm_ros.drives.sample_gate import SampleGate, WarningThrottle
 from iscm_ros.drives.timeout import InputAge
 from iscm_ros.interface import DRIVE_QOS_DEPTH, DRIVE_TOPIC
+from iscm_ros.node.cdr import unpack_joint_state, unpacker_agrees
 from iscm_ros.node.diagnostics import drive_health, DriveHealth
 from iscm_ros.parameters import ConfigError
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 #: Depth 1: under a flood the middleware overwrites the waiting sample (docs/drives.md).
@@ -96,7 +100,8 @@ class DriveInput:
     ``on_accepted(result, receipt_ns)`` is called for every accepted sample with the
     drive's result and the node-clock receipt time; refused samples never reach it.
     Create it when the node starts following (unmanaged start, activate), :meth:`destroy`
-    it when it stops (deactivate, cleanup).
+    it when it stops (deactivate, cleanup).  ``raw``: whether messages are taken as bytes
+    (the self-check passed).
     """
 
     def __init__(self, node: Node, drive: Drive, on_accepted: Callable[[Any, int], None],
@@ -107,25 +112,51 @@ class DriveInput:
         self._clock = node.get_clock().handle
         self._logger = node.get_logger()
         self._throttle = WarningThrottle(int(WARNING_PERIOD * 1e9))
+        self.raw = unpacker_agrees()
         with qos_overrides_checked(f'the {topic} subscription'):
             self.subscription = node.create_subscription(
-                JointState, topic, self._receive, copy(qos),  # rclpy writes the overrides in
-                qos_overriding_options=QOS_OVERRIDES)
+                JointState, topic, self._receive_raw if self.raw else self._receive,
+                copy(qos),  # rclpy writes the overrides in
+                qos_overriding_options=QOS_OVERRIDES, raw=self.raw)
 
-    def _receive(self, message: JointState) -> None:
+    def _receive_raw(self, data: bytes) -> None:
         receipt_ns = self._clock.get_now().nanoseconds
+        try:
+            fields = unpack_joint_state(data)
+        except ValueError:
+            # Not little-endian XCDR1: rclpy reads any encoding its middleware writes.
+            try:
+                message = deserialize_message(data, JointState)
+            except Exception as error:  # noqa: B902 - a malformed message is dropped, not fatal
+                self._warn(f'dropped an unreadable {len(data)}-byte message ({error})')
+                return
+            self._receive(message, receipt_ns)
+            return
+        self._offer(fields.stamp_ns, fields.names, fields.positions, fields.velocities,
+                    receipt_ns)
+
+    def _receive(self, message: JointState, receipt_ns: Optional[int] = None) -> None:
+        if receipt_ns is None:
+            receipt_ns = self._clock.get_now().nanoseconds
         stamp = message.header.stamp
-        result = self.drive.offer(stamp.sec * 1_000_000_000 + stamp.nanosec, message.name,
-                                  message.position, message.velocity, receipt_ns)
+        self._offer(stamp.sec * 1_000_000_000 + stamp.nanosec, message.name,
+                    message.position, message.velocity, receipt_ns)
+
+    def _offer(self, stamp_ns: int, names: Sequence[str], positions: Sequence[float],
+               velocities: Sequence[float], receipt_ns: int) -> None:
+        result = self.drive.offer(stamp_ns, names, positions, velocities, receipt_ns)
         verdict = result.verdict
         if verdict.sample is not None:
             self._on_accepted(result, receipt_ns)
             return
+        self._warn(f'refused a sample, {verdict.detail}')
+
+    def _warn(self, what: str) -> None:
+        """Log ``what`` unless a line went out less than WARNING_PERIOD ago."""
         held_back = self._throttle.due(time.monotonic_ns())
         if held_back is not None:
             more = f'; {held_back} more refused since the last warning' if held_back else ''
-            self._logger.warning(f'{self.subscription.topic_name}: refused a sample, '
-                                 f'{verdict.detail}{more}')
+            self._logger.warning(f'{self.subscription.topic_name}: {what}{more}')
 
     def health(self, now_ns: int) -> DriveHealth:
         """Return the drive's diagnostics at ``now_ns`` (node clock): age, level, counts."""
