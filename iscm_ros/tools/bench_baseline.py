@@ -13,14 +13,14 @@
 # limitations under the License.
 
 """
-The straightforward ISCM publisher that ``iscm-bench`` measures iscm_node against.
+The straightforward publishers that ``iscm-bench`` measures the nodes against.
 
 Written the way a first ROS 2 node usually is: a ``SingleThreadedExecutor``
 through :func:`rclpy.spin`, ``clock.now()`` and a new message object for every
-publish, :func:`iscm_ros.kinematics.solve_state` on every tick.  It publishes
-the same seven topics with the same QoS (RELIABLE, depth 10) and reads the same
+publish.  By default it is iscm_node's: :func:`iscm_ros.kinematics.solve_state` on
+every tick, the same seven topics with the same QoS (RELIABLE, depth 10), the same
 parameter file, so the two nodes differ only in how they are built.  Not for
-production use: no parameter validation, no sim-time or clock-jump handling.
+production use: no parameter checks of its own, no sim-time or clock-jump handling.
 
 Run it as ``python -m iscm_ros.tools.bench_baseline --ros-args --params-file
 config/iscm.yaml -p publish_rate:=1000.0``.
@@ -31,18 +31,33 @@ that names the crank joint (``joint_names[0]``) is solved at its position (and v
 0 without one) and published on the same seven topics, stamped with the input's stamp.
 The subscription has iscm_node's drive QoS (best effort, keep last 1), so again only
 the building differs.
+
+``--corner`` makes it the straightforward macpherson_node instead (the bench's MacPherson
+section measures macpherson_node against it): named macpherson_node, it reads
+``config/macpherson.yaml`` and on its timer sets the shaker's wheel travel offset +
+amplitude sin(2 pi f t) (t from the first tick), solves the corner there with
+:meth:`~iscm_ros.suspension.MacPhersonCorner.state_at_wheel_travel` and publishes
+macpherson_node's JointState (joints, positions and velocities by the chain rule of
+:func:`~iscm_ros.node.macpherson_node.corner_sample`) and its ten Float64 topics, with
+the same QoS.  Run it as ``python -m iscm_ros.tools.bench_baseline --corner --ros-args
+--params-file config/macpherson.yaml -p publish_rate:=1000.0``.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Optional
 
 from builtin_interfaces.msg import Time
 from iscm_ros.interface import (DRIVE_QOS_DEPTH, DRIVE_TOPIC, FLOAT_TOPICS, JOINT_STATES_TOPIC,
-                                NODE_NAME, STATE_QOS_DEPTH)
+                                MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME, NODE_NAME,
+                                STATE_QOS_DEPTH)
 from iscm_ros.kinematics import crank_motion, Geometry, MechanismState, solve_state
+from iscm_ros.node.macpherson_node import (corner_sample, JOINT_POSITION_FIELDS,
+                                           JOINT_VELOCITY_FIELDS)
 from iscm_ros.parameters import SPECS
+from iscm_ros.parameters.macpherson_node import build_config, SPECS as CORNER_SPECS
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -50,6 +65,9 @@ from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+
+#: Command-line flags (before ``--ros-args``) that pick the mode; none: the ISCM publisher.
+MODES = ('--drive', '--corner')
 
 
 class BaselineNode(Node):
@@ -113,13 +131,55 @@ class BaselineNode(Node):
             publisher.publish(message)
 
 
+class CornerBaselineNode(Node):
+    """macpherson_node's eleven publishers on a timer, built the straightforward way."""
+
+    def __init__(self) -> None:
+        super().__init__(MACPHERSON_NODE_NAME,
+                         automatically_declare_parameters_from_overrides=True)
+        # The parameter builder makes the corner (hardpoints, travel) and the shaker (drive.*).
+        config = build_config({name: self.get_parameter(name).value for name in CORNER_SPECS
+                               if self.has_parameter(name)})
+        self.corner = config.corner
+        self.shaker = config.drive
+        self.design_camber = self.corner.state(0.0).camber_angle
+        self.joint_names = list(config.joint_names)
+        qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+        self.joint_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
+        self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
+                                 for topic in MACPHERSON_FLOAT_TOPICS}
+        self.start_ns: Optional[int] = None
+        self.create_timer(1.0 / config.publish_rate, self.tick)
+
+    def tick(self) -> None:
+        """Solve the corner at the shaker's wheel travel of the clock time, publish it all."""
+        now = self.get_clock().now()
+        if self.start_ns is None:
+            self.start_ns = now.nanoseconds
+        elapsed = (now.nanoseconds - self.start_ns) * 1e-9
+        angular_frequency = 2.0 * math.pi * self.shaker.frequency
+        travel_velocity = self.shaker.amplitude * angular_frequency * math.cos(
+            angular_frequency * elapsed)
+        state = self.corner.state_at_wheel_travel(self.shaker.wheel_travel(elapsed))
+        sample = corner_sample(self.corner, self.design_camber, state, travel_velocity)
+        joint_state = JointState()
+        joint_state.header.stamp = now.to_msg()
+        joint_state.name = self.joint_names
+        joint_state.position = [getattr(sample, field) for field in JOINT_POSITION_FIELDS]
+        joint_state.velocity = [getattr(sample, field) for field in JOINT_VELOCITY_FIELDS]
+        self.joint_publisher.publish(joint_state)
+        for topic, publisher in self.float_publishers.items():
+            message = Float64()
+            message.data = getattr(sample, topic)
+            publisher.publish(message)
+
+
 def main(args: Optional[list[str]] = None) -> int:
-    """Run the baseline node (``--drive``: the drive baseline) until SIGINT/SIGTERM; 0."""
+    """Run the baseline node (``--drive``, ``--corner``: see above) until SIGINT/SIGTERM; 0."""
     args = list(sys.argv if args is None else args)
-    drive = '--drive' in args[:args.index('--ros-args')] if '--ros-args' in args \
-        else '--drive' in args
-    rclpy.init(args=[arg for arg in args if arg != '--drive'])
-    node = BaselineNode(drive)
+    own = args[:args.index('--ros-args')] if '--ros-args' in args else args
+    rclpy.init(args=[arg for arg in args if arg not in MODES])
+    node = CornerBaselineNode() if '--corner' in own else BaselineNode('--drive' in own)
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):

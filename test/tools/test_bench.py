@@ -31,11 +31,16 @@ import tempfile
 
 from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools import bench
+from iscm_ros.tools.bench import suspension
 from iscm_ros.tools.bench.drive import JointStateFeed
 from iscm_ros.tools.bench.files import baseline_command, default_params_file
+from iscm_ros.tools.bench.files import ros_environment as bench_environment
 from iscm_ros.tools.bench.floor import build_floor
 from iscm_ros.tools.bench.node_run import measure_node
+from macpherson_harness import (assert_joint_states_are_the_corner_on_the_shaker, file_config,
+                                matched_in_order, MAX_MISSES, subscribe_all)
 import pytest
+from ros_harness import Listener, NodeProcess
 
 pytestmark = pytest.mark.ros
 
@@ -90,8 +95,9 @@ def test_bench_json_has_every_figure_finite():
         assert 'error' not in run, run
         assert all(_finite(run[key]) for key in NODE_KEYS), run
         assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
-    assert set(corner_runs['macpherson_node', 'events']['topic_rates_hz']) == {
-        JOINT_STATES_TOPIC, *MACPHERSON_FLOAT_TOPICS}
+        # The corner baseline too: macpherson_node's eleven topics.
+        assert set(run['topic_rates_hz']) == {JOINT_STATES_TOPIC, *MACPHERSON_FLOAT_TOPICS}
+    assert '--corner' in corner_runs['baseline', None]['command']
 
     rows = report['rows']
     node_rows = [row for row in rows if row['subject'] == 'iscm_node (events)'
@@ -112,13 +118,16 @@ def test_bench_json_has_every_figure_finite():
     assert [_finite(row['ratio']) for row in rows if row['section'] == 'suspension'] \
         == [True, True, True, False, False]
     assert any(row['subject'] == 'macpherson_node (events)' for row in rows)
+    assert {row['subject'] for row in rows if row['section'] == 'macpherson node @ 200 Hz'} \
+        == {'baseline (corner)', 'macpherson_node (events)'}
     assert all(row['pass'] is None for row in rows
                if row['section'] not in ('kinematics', 'suspension'))
 
     # Typed subscribers: the same runs plus the C floor, all on every topic of the node.
     typed = report['typed']
     typed_runs = {(run['node'], run['executor']): run for run in typed['nodes']}
-    expected = {('baseline', None), ('iscm_node', 'events'), ('macpherson_node', 'events')}
+    expected = {('baseline', None), ('iscm_node', 'events'), ('macpherson_node', 'events'),
+                ('floor_python', None)}
     assert set(typed_runs) == expected | (
         {('floor', None), ('floor_corner', None)} if HAS_COMPILER else set())
     assert typed['notes'] == ([] if HAS_COMPILER else [typed['notes'][0]])
@@ -132,9 +141,14 @@ def test_bench_json_has_every_figure_finite():
         assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
     assert all(run['subscriber'] == 'raw' for run in report['nodes'])
     floor_rows = [row for row in rows if row['key'] == 'cpu_over_floor']
-    assert {row['subject'] for row in floor_rows} == ({
-        'baseline', 'iscm_node (events)', 'macpherson_node (events)'} if HAS_COMPILER
-        else set())
+    python_floor = 'CPU / floor (Python, rclpy, 7 topics)'
+    expected = {('baseline', python_floor), ('iscm_node (events)', python_floor)}
+    if HAS_COMPILER:
+        expected |= {('baseline', 'CPU / floor (C, rcl, 7 topics)'),
+                     ('iscm_node (events)', 'CPU / floor (C, rcl, 7 topics)'),
+                     ('floor_python', 'CPU / floor (C, rcl, 7 topics)'),
+                     ('macpherson_node (events)', 'CPU / floor (C, rcl, 11 topics)')}
+    assert {(row['subject'], row['figure']) for row in floor_rows} == expected
     assert all(_finite(row['value']) and row['pass'] is None for row in floor_rows)
 
     # Driven by the bench's JointState feed: every output carries an input stamp.
@@ -159,6 +173,76 @@ def test_drive_feed_catches_a_node_that_does_not_follow():
     assert run['samples'] > 0 and run['matched_fraction'] == 0.0
 
 
+def test_corner_baseline_publishes_the_library_corner_at_its_wheel_travel(domain):
+    """The MacPherson section's baseline, started as the bench starts it: all eleven topics."""
+    runs = suspension.macpherson_runs({'baseline_command': baseline_command(),
+                                       'executors': ['events']})
+    assert [(name, executor) for name, _, executor in runs] == [
+        ('baseline', None), ('macpherson_node', 'events')]
+    params_file = default_params_file('macpherson.yaml')
+    # measure_node's arguments and environment, at a rate the listener keeps up with.
+    node = NodeProcess(domain, params_file=params_file, parameters={'publish_rate': 100.0},
+                       executable=runs[0][1])
+    assert node.args == baseline_command() + ['--corner', '--ros-args', '--params-file',
+                                              params_file, '-p', 'publish_rate:=100.0']
+    node.env = bench_environment(domain)
+    topics = ('/' + JOINT_STATES_TOPIC,) + tuple(f'/{topic}' for topic in
+                                                 MACPHERSON_FLOAT_TOPICS)
+    with Listener(domain) as listener:
+        subscribe_all(listener, '')
+        with node:
+            assert listener.wait_for(lambda: all(len(listener.received(topic)) >= 80
+                                                 for topic in topics), timeout=30.0), \
+                {topic: len(listener.received(topic)) for topic in topics}
+            assert node.stop()[0] == 0, node.stderr[-2000:]
+        joint_states = listener.received('/' + JOINT_STATES_TOPIC)
+        floats = {topic: [message.data for message in listener.received(f'/{topic}')]
+                  for topic in MACPHERSON_FLOAT_TOPICS}
+
+    corner = file_config(params_file).corner
+    # Joint names, positions, chain-rule velocities, the shaker's phase at each stamp.
+    assert_joint_states_are_the_corner_on_the_shaker(joint_states, corner)
+    # Every value is the library's corner state at a published wheel travel, tick by tick
+    # (in order; the topics may start a few ticks apart).
+    states = [corner.state_at_wheel_travel(travel) for travel in floats['wheel_travel']]
+    design_camber = corner.state(0.0).camber_angle
+    checks = [(topic, floats[topic], [getattr(state, topic) for state in states])
+              for topic in MACPHERSON_FLOAT_TOPICS if topic != 'strut_velocity']
+    checks += [
+        ('joint_states lower_arm_angle', [message.position[0] for message in joint_states],
+         [state.lower_arm_angle for state in states]),
+        ('joint_states strut_top_angle', [message.position[1] for message in joint_states],
+         [design_camber - state.camber_angle for state in states]),
+        ('joint_states strut_length', [message.position[2] for message in joint_states],
+         [state.strut_length for state in states]),
+        # strut_velocity, a rate, is the strut joint's velocity of the same tick.
+        ('strut_velocity', floats['strut_velocity'],
+         [message.velocity[2] for message in joint_states]),
+    ]
+    for label, values, series in checks:
+        matched = matched_in_order(series, values, tolerance=1e-9)
+        assert matched >= 60 and matched >= len(values) - MAX_MISSES, (label, matched,
+                                                                       len(values))
+
+
+def test_suspension_rows_read_macpherson_node_against_the_corner_baseline():
+    """The section's baseline rows say which baseline; the CPU target is against it."""
+    figures = {'achieved_rate_hz': 999.0, 'achieved_rate_fraction': 0.999,
+               'period_dev_p50_ms': 0.01, 'period_dev_p99_ms': 0.1, 'period_dev_max_ms': 1.0,
+               'cpu_cores': 0.6, 'latency_p50_ms': 0.05, 'latency_p99_ms': 0.2,
+               'other_load_cores': 0.1}
+    data = {'kinematics': dict.fromkeys(SUSPENSION_KEYS, 1.0), 'nodes': [
+        dict(figures, node='baseline', rate=1000.0, executor=None),
+        dict(figures, node='macpherson_node', rate=1000.0, executor='events', cpu_cores=0.18)]}
+    rows = [row for row in suspension.suspension_rows(data)
+            if row['section'] == 'macpherson node @ 1000 Hz']
+    assert {row['subject'] for row in rows} == {'baseline (corner)', 'macpherson_node (events)'}
+    cpu = next(row for row in rows if row['key'] == 'cpu_cores'
+               and row['subject'] == 'macpherson_node (events)')
+    assert cpu['ratio'] == pytest.approx(0.3)
+    assert cpu['target'] == '<= 0.35 x baseline' and cpu['pass'] is True
+
+
 def test_floor_builds_and_refuses_bad_arguments():
     """With a C compiler the floor builds; it names the bad argument and exits 1."""
     with tempfile.TemporaryDirectory() as directory:
@@ -171,6 +255,17 @@ def test_floor_builds_and_refuses_bad_arguments():
                                 capture_output=True, text=True, timeout=30)
     assert result.returncode == 1
     assert 'RATE_HZ = 0' in result.stderr
+
+
+@pytest.mark.parametrize('args', [['0', '10', 'joint_states', 'a', 'x'],
+                                  ['1000', '0', 'joint_states', 'a'], ['1000']])
+def test_python_floor_refuses_bad_arguments(args):
+    """The Python floor names what is wrong with its arguments and exits 1."""
+    result = subprocess.run([sys.executable, '-m', 'iscm_ros.tools.bench.python_floor'] + args,
+                            capture_output=True, text=True, timeout=60,
+                            env=bench_environment(0))
+    assert result.returncode == 1
+    assert result.stderr.startswith('python_floor: ') and 'need RATE_HZ > 0' in result.stderr
 
 
 def test_bench_table_lists_every_figure():
@@ -214,13 +309,24 @@ def test_bench_table_typed_section_reads_cpu_against_the_floor():
              dict(figures, node='floor', rate=1000.0, executor=None, cpu_cores=0.1),
              dict(figures, node='macpherson_node', rate=1000.0, executor='events',
                   cpu_cores=0.3),
-             dict(figures, node='floor_corner', rate=1000.0, executor=None, cpu_cores=0.15)]
+             dict(figures, node='floor_corner', rate=1000.0, executor=None, cpu_cores=0.15),
+             dict(figures, node='floor_python', rate=1000.0, executor=None, cpu_cores=0.08)]
     report = {'settings': {'duration': 1.0, 'warmup': 0.5},
               'machine': {'nproc': 2, 'cpu_model': 'test CPU', 'python': '3', 'rmw': 'rmw'},
               'typed': {'rate': 1000.0, 'nodes': nodes, 'notes': ['NOTE floor skipped: why']}}
     report['rows'] = bench.evaluate(report)
-    over = {row['subject']: row for row in report['rows'] if row['key'] == 'cpu_over_floor'}
-    assert set(over) == {'baseline', 'iscm_node (events)', 'macpherson_node (events)'}
+    over = {row['subject']: row for row in report['rows'] if row['key'] == 'cpu_over_floor'
+            and 'Python' not in row['figure']}
+    assert set(over) == {'baseline', 'iscm_node (events)', 'macpherson_node (events)',
+                         'floor_python'}
+    # rclpy's floor: what the same seven messages cost through rclpy alone; no target.
+    over_python = {row['subject']: row for row in report['rows']
+                   if row['figure'] == 'CPU / floor (Python, rclpy, 7 topics)'}
+    assert set(over_python) == {'baseline', 'iscm_node (events)'}
+    assert over_python['iscm_node (events)']['value'] == pytest.approx(1.5)
+    assert over_python['iscm_node (events)']['pass'] is None
+    assert over['floor_python']['value'] == pytest.approx(0.8)
+    assert over['floor_python']['pass'] is None
     # Each node against the floor of its own messages: macpherson_node's eleven topics.
     assert over['macpherson_node (events)']['value'] == pytest.approx(2.0)
     assert over['macpherson_node (events)']['figure'] == 'CPU / floor (C, rcl, 11 topics)'

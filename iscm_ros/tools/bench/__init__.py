@@ -29,7 +29,9 @@ One run measures
    measured the same way, so every node figure also reads as a ratio;
 4. the MacPherson corner (:mod:`.suspension`): its scalar and NumPy kinematics against
    the closed form of its ISCM, and macpherson_node (``config/macpherson.yaml``) run like
-   iscm_node, next to the baseline, on joint_states and its ten Float64 topics;
+   iscm_node, on joint_states and its ten Float64 topics, next to the corner baseline
+   (``bench_baseline --corner``: the same job, file and topics, done the straightforward
+   way);
 5. the same nodes under typed subscribers (:mod:`.typed`), the load most users put on
    them, next to the C reference publisher of :mod:`.floor` (iscm_node's seven typed
    messages through rcl, no Python: the middleware's floor), each node's CPU also as a

@@ -24,8 +24,10 @@ samples), each with its ratio to the ISCM closed form of the same corner
 
 Node: macpherson_node measured exactly as iscm_node is (:func:`.node_run.measure_node`,
 its own process and domain, ``config/macpherson.yaml``, ``-p publish_rate:=...``), on
-joint_states and its ten Float64 topics, next to the baseline node at the same rate, once
-per rate and executor of the run, with iscm_node's targets.
+joint_states and its ten Float64 topics, once per rate and executor of the run, with
+iscm_node's targets, next to the corner baseline at the same rate (``bench_baseline
+--corner``: macpherson_node's job, the same file and topics, done the straightforward way;
+the table's subject ``baseline (corner)``).
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ import os
 import shutil
 import sys
 import timeit
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools.bench.files import default_params_file
@@ -42,6 +44,10 @@ from iscm_ros.tools.bench.node_run import measure_node
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 import numpy as np
 
+#: The section's baseline: ``bench_baseline`` in its macpherson_node mode.
+BASELINE_MODE = '--corner'
+#: Its subject in the table (its runs stay ``node: 'baseline'``, as the ratios find it).
+BASELINE_SUBJECT = 'baseline (corner)'
 VECTOR_SAMPLES = 1_000_000
 SCALAR_SAMPLES = 1000
 FIGURES = (
@@ -109,20 +115,23 @@ def macpherson_command() -> list[str]:
     return [found] if found else [sys.executable, '-m', 'iscm_ros.node.macpherson_node']
 
 
+def macpherson_runs(settings: dict[str, Any]) -> list[tuple[str, list[str], Optional[str]]]:
+    """Return (node, command, executor) of one rate: the corner baseline, macpherson_node."""
+    return [('baseline', settings['baseline_command'] + [BASELINE_MODE], None)] + [
+        ('macpherson_node', macpherson_command(), executor)
+        for executor in settings['executors']]
+
+
 def measure_macpherson_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
-    """Run the baseline, then macpherson_node per executor, at each rate of ``settings``."""
+    """Run the corner baseline, then macpherson_node per executor, at each rate."""
     nodes = []
     used: list[int] = []
     corner_params = default_params_file('macpherson.yaml')
     for rate in settings['rates']:
-        runs = [('baseline', settings['baseline_command'], None, settings['params_file'], ())]
-        runs += [('macpherson_node', macpherson_command(), executor, corner_params,
-                  MACPHERSON_FLOAT_TOPICS) for executor in settings['executors']]
-        for name, command, executor, params_file, topics in runs:
-            extra = {'float_topics': topics} if topics else {}
-            result = measure_node(command, params_file, rate, settings['duration'],
+        for name, command, executor in macpherson_runs(settings):
+            result = measure_node(command, corner_params, rate, settings['duration'],
                                   settings['warmup'], executor=executor, avoid_domains=used,
-                                  **extra)
+                                  float_topics=MACPHERSON_FLOAT_TOPICS)
             used.append(result['domain_id'])
             result.update({'node': name, 'rate': rate, 'executor': executor})
             nodes.append(result)
@@ -147,6 +156,8 @@ def suspension_rows(data: dict[str, Any]) -> list[Row]:
                              passed=None if target is None else passes(target, value, limit)))
     for row in node_rows(data['nodes']):
         row['section'] = 'macpherson ' + row['section']
+        if row['subject'] == 'baseline':  # not iscm_node's baseline: say which one
+            row['subject'] = BASELINE_SUBJECT
         rows.append(row)
     return rows
 

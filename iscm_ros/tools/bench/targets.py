@@ -35,7 +35,7 @@ NODE_FIGURES = (
     ('latency_p99_ms', 'latency stamp->receipt p99', 'ms', '{:.3f}'),
 )
 #: Runs measured for comparison, without targets of their own.
-REFERENCE_NODES = ('baseline', 'floor', 'floor_corner')
+REFERENCE_NODES = ('baseline', 'floor', 'floor_corner', 'floor_python')
 #: Context, not a property of the node: no ratio, no target.
 CONTEXT_FIGURES = (
     ('other_load_cores', 'CPU of everything else on the machine', 'cores', '{:.2f}'),

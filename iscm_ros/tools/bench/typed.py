@@ -18,18 +18,20 @@ The typed-subscriber section: the nodes under the load most users put on them.
 The same runs as the node sections (:func:`.node_run.measure_node`), at the first rate
 of the run (1 kHz by default), but the bench subscribes to every state topic with plain
 typed rclpy subscriptions (each message deserialised into a Python object) instead of
-raw ones: the baseline, iscm_node per executor, macpherson_node (events), and the C
+raw ones: the baseline, iscm_node per executor, macpherson_node (events), the C
 reference publisher of :mod:`.floor` twice -- iscm_node's seven typed messages, then
-macpherson_node's eleven, through rcl with no Python: the middleware's floor.  Every
-node's CPU is also given as a ratio to the floor of its own messages (``CPU / floor``;
-the baseline publishes iscm_node's); without a C compiler the floor rows are left out
-with a note saying why.
+macpherson_node's eleven, through rcl with no Python: the middleware's floor -- and
+:mod:`.python_floor`, the same seven messages through rclpy with nothing else: rclpy's
+floor.  Every node's CPU is also given as a ratio to the floors of its own messages
+(``CPU / floor``; the baseline publishes iscm_node's); without a C compiler the C floor
+rows are left out with a note saying why.
 """
 
 from __future__ import annotations
 
 import math
 import shutil
+import sys
 import tempfile
 from typing import Any
 
@@ -42,12 +44,16 @@ from iscm_ros.tools.bench.node_run import measure_node, measure_process
 from iscm_ros.tools.bench.suspension import macpherson_command
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 
-#: The floor runs: iscm_node's seven messages, and macpherson_node's eleven.
-FLOOR_NODES = ('floor', 'floor_corner')
+#: The floor runs: iscm_node's seven messages and macpherson_node's eleven in C, the seven
+#: in Python.
+FLOOR_NODES = ('floor', 'floor_corner', 'floor_python')
 #: Their subjects in the table.
-FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C, rcl, 11 topics)'}
-#: Which floor each node is read against (its own messages).
-FLOOR_OF = {'baseline': 'floor', 'iscm_node': 'floor', 'macpherson_node': 'floor_corner'}
+FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C, rcl, 11 topics)',
+                  'floor_python': 'floor (Python, rclpy, 7 topics)'}
+#: Which floors each node is read against (its own messages); the target is on the first.
+FLOOR_OF = {'baseline': ('floor', 'floor_python'), 'iscm_node': ('floor', 'floor_python'),
+            'macpherson_node': ('floor_corner',), 'floor_python': ('floor',)}
+PYTHON_FLOOR_MODULE = 'iscm_ros.tools.bench.python_floor'
 #: iscm_node's CPU against the floor, at 1 kHz (issue 11).
 FLOOR_TARGET = ('<= 1.3 x floor', 1.3)
 
@@ -90,6 +96,11 @@ def measure_typed(settings: dict[str, Any]) -> dict[str, Any]:
                                      float_topics=topics, typed=True), name, None)
     finally:
         shutil.rmtree(directory, ignore_errors=True)
+    command = floor_command(sys.executable, rate, STATE_QOS_DEPTH, JOINT_STATES_TOPIC,
+                            DEFAULT_JOINT_NAMES, FLOAT_TOPICS)
+    command[1:1] = ['-m', PYTHON_FLOOR_MODULE]  # python -m module, then floor.c's arguments
+    keep(measure_process(command, rate, duration, warmup, avoid_domains=used, typed=True),
+         FLOOR_NODES[2], None)
     return {'rate': rate, 'nodes': nodes, 'notes': notes}
 
 
@@ -103,19 +114,20 @@ def typed_rows(data: dict[str, Any]) -> list[Row]:
     floors = {run['node']: run for run in data['nodes']
               if run['node'] in FLOOR_NODES and 'error' not in run}
     for run in data['nodes']:
-        floor = floors.get(FLOOR_OF.get(run['node'], ''))
-        if floor is None:
-            continue
-        subject = run['node'] + (f' ({run["executor"]})' if run.get('executor') else '')
-        value = run.get('cpu_cores', math.nan) / floor['cpu_cores'] if floor['cpu_cores'] \
-            else math.nan
-        target, passed = None, None
-        if run['node'] == 'iscm_node' and run['rate'] == 1000.0:
-            target = FLOOR_TARGET[0]
-            passed = 'error' not in run and passes(target, value, FLOOR_TARGET[1])
-        rows.append(make_row(f'typed sub node @ {run["rate"]:g} Hz', subject,
-                             f'CPU / {FLOOR_SUBJECTS[floor["node"]]}', 'cpu_over_floor', value,
-                             'x', f'{value:.2f}', target=target, passed=passed))
+        for order, name in enumerate(FLOOR_OF.get(run['node'], ())):
+            floor = floors.get(name)
+            if floor is None:
+                continue
+            subject = run['node'] + (f' ({run["executor"]})' if run.get('executor') else '')
+            value = run.get('cpu_cores', math.nan) / floor['cpu_cores'] \
+                if floor['cpu_cores'] else math.nan
+            target, passed = None, None
+            if run['node'] == 'iscm_node' and run['rate'] == 1000.0 and order == 0:
+                target = FLOOR_TARGET[0]
+                passed = 'error' not in run and passes(target, value, FLOOR_TARGET[1])
+            rows.append(make_row(f'typed sub node @ {run["rate"]:g} Hz', subject,
+                                 f'CPU / {FLOOR_SUBJECTS[name]}', 'cpu_over_floor', value,
+                                 'x', f'{value:.2f}', target=target, passed=passed))
     return rows
 
 
