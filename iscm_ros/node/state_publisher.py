@@ -20,8 +20,12 @@ publishes the bytes of :mod:`iscm_ros.node.cdr` when the start-up self-check
 (:func:`~iscm_ros.node.cdr.packers_agree`) finds that rclpy decodes them into the
 intended messages, typed messages otherwise.  The state is any tuple of floats whose
 entries are named (a NamedTuple such as :class:`~iscm_ros.kinematics.MechanismState`), so
-another node reuses it with its own joints and topics.  Public rclpy API only:
-``Publisher.publish`` takes bytes as well as messages.
+another node reuses it with its own joints and topics.  The bytes go straight to the
+publisher handle's ``publish_raw`` (what ``Publisher.publish(bytes)`` calls, without its
+per-call type dispatch and destruction guard, which a node that publishes and destroys
+from one thread does not need): iscm-bench measured 15 % less CPU for iscm_node and 25 %
+for macpherson_node at 1 kHz (README "Performance"); an rclpy without ``publish_raw``
+gets ``Publisher.publish``.
 
 A driven node knows the velocities and accelerations of its first samples only once they
 are estimated: :meth:`StatePublisher.publish_known` leaves out what is not known yet
@@ -38,6 +42,7 @@ from typing import Callable, Optional, Sequence
 from iscm_ros.interface import JOINT_STATES_TOPIC, STATE_QOS_DEPTH
 from iscm_ros.node.cdr import joint_state_packer, pack_float64, packers_agree
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
@@ -53,6 +58,11 @@ def _indices(state_fields: Sequence[str], names: Sequence[str]) -> list[int]:
         if name not in state_fields:
             raise ValueError(f'{name!r} is not a state field (one of {", ".join(state_fields)})')
     return [list(state_fields).index(name) for name in names]
+
+
+def bytes_publisher(publisher: Publisher) -> Callable[[bytes], None]:
+    """Return the call that publishes serialised bytes on ``publisher`` (see above)."""
+    return getattr(publisher.handle, 'publish_raw', None) or publisher.publish
 
 
 def _getter(indices: Sequence[int]) -> Callable[[Sequence[float]], tuple[float, ...]]:
@@ -113,23 +123,28 @@ class StatePublisher:
         self._pack_joint_state = pack if self.serialised else None
         self._joint_state = JointState(name=list(joint_names))
         self._float_messages = [Float64() for _ in float_topics]
-        # Bound methods, looked up once: a tick calls them 1 + len(float_topics) times.
         # rclpy writes a topic's overrides into the profile it is given: one copy each.
         options = {'qos_overriding_options': qos_overriding_options}
-        self._publish_joint_state = node.create_publisher(
-            JointState, joint_states_topic, copy(qos), **options).publish
-        self._publish_floats = [
-            (node.create_publisher(Float64, topic, copy(qos), **options).publish, index)
-            for topic, index in zip(float_topics, float_indices)]
+        joint_publisher = node.create_publisher(JointState, joint_states_topic, copy(qos),
+                                                **options)
+        float_publishers = [node.create_publisher(Float64, topic, copy(qos), **options)
+                            for topic in float_topics]
+        # Bound methods, looked up once: a tick calls them 1 + len(float_topics) times.
+        self._publish_joint_state = joint_publisher.publish
+        self._publish_floats = [(publisher.publish, index)
+                                for publisher, index in zip(float_publishers, float_indices)]
+        self._send_joint_state = bytes_publisher(joint_publisher)
+        self._send_floats = [(bytes_publisher(publisher), index)
+                             for publisher, index in zip(float_publishers, float_indices)]
 
     def publish(self, stamp_ns: int, state: Sequence[float]) -> None:
         """Publish ``state`` on every topic, the JointState stamped ``stamp_ns`` [ns]."""
         sec, nanosec = divmod(stamp_ns, 1_000_000_000)
         if self._pack_joint_state is not None:
-            self._publish_joint_state(self._pack_joint_state(
+            self._send_joint_state(self._pack_joint_state(
                 sec, nanosec, self._positions(state), self._velocities(state)))
-            for publish, index in self._publish_floats:
-                publish(pack_float64(state[index]))
+            for send, index in self._send_floats:
+                send(pack_float64(state[index]))
             return
         joint_state = self._joint_state
         joint_state.header.stamp.sec, joint_state.header.stamp.nanosec = sec, nanosec

@@ -14,6 +14,7 @@
 
 """StatePublisher with another node's fields: the same samples, pre-serialised or typed."""
 
+from types import SimpleNamespace
 from typing import NamedTuple
 
 from iscm_ros.node import state_publisher
@@ -115,3 +116,19 @@ def test_a_field_the_state_lacks_is_refused_by_name():
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=context)
+
+
+def test_bytes_go_to_the_handle_and_to_publish_without_one():
+    """Serialised messages skip Publisher.publish's dispatch when rclpy has publish_raw."""
+    context = Context()
+    rclpy.init(context=context, domain_id=random_domain_id(),
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    try:
+        node = rclpy.create_node('talker', context=context)
+        publisher = node.create_publisher(Float64, 'x', 1)
+        assert state_publisher.bytes_publisher(publisher) == publisher.handle.publish_raw
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+    older = SimpleNamespace(handle=SimpleNamespace(), publish=lambda data: None)
+    assert state_publisher.bytes_publisher(older) is older.publish
