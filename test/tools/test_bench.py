@@ -153,7 +153,8 @@ def test_bench_json_has_every_figure_finite():
 
     # Driven by the bench's JointState feed: every output carries an input stamp.
     drive_runs = {(run['node'], run['executor']): run for run in report['drive']['nodes']}
-    assert set(drive_runs) == {('baseline', None), ('iscm_node', 'events')}
+    assert set(drive_runs) == {('baseline', None), ('iscm_node', 'events'),
+                               ('floor_python', None)}
     for run in drive_runs.values():
         assert 'error' not in run, run
         assert run['matched_fraction'] >= 0.99, run
@@ -162,7 +163,9 @@ def test_bench_json_has_every_figure_finite():
     drive_rows = [row for row in rows if row['section'] == 'drive node @ 200 Hz']
     assert {row['key'] for row in drive_rows} == {
         key for key, *_ in bench.NODE_FIGURES + bench.CONTEXT_FIGURES} | {'input_rate_hz'}
-    assert {row['subject'] for row in drive_rows} == {'baseline', 'iscm_node (events)'}
+    assert {row['subject'] for row in drive_rows} == {'baseline', 'iscm_node (events)',
+                                                      'floor (Python, rclpy, relay)'}
+    assert all(row['pass'] is None for row in drive_rows if row['subject'].startswith('floor'))
 
 
 def test_drive_feed_catches_a_node_that_does_not_follow():
@@ -258,7 +261,8 @@ def test_floor_builds_and_refuses_bad_arguments():
 
 
 @pytest.mark.parametrize('args', [['0', '10', 'joint_states', 'a', 'x'],
-                                  ['1000', '0', 'joint_states', 'a'], ['1000']])
+                                  ['1000', '0', 'joint_states', 'a'], ['1000'],
+                                  ['--relay', '1000', '10']])
 def test_python_floor_refuses_bad_arguments(args):
     """The Python floor names what is wrong with its arguments and exits 1."""
     result = subprocess.run([sys.executable, '-m', 'iscm_ros.tools.bench.python_floor'] + args,

@@ -24,25 +24,32 @@ node sections do (raw subscriptions).  The node publishes once per accepted inpu
 stamped with the input's stamp, so the JointState latency (receipt - stamp) is input
 stamp -> output receipt.  Runs: the drive baseline (``bench_baseline --drive``: a
 straightforward subscribe-solve-publish rclpy node), then iscm_node with
-``drive.mode:=joint_state`` per executor.  Outputs whose stamps are not among the input
+``drive.mode:=joint_state`` per executor, then rclpy's floor for it
+(:mod:`.python_floor` ``--relay``: take raw, publish the seven messages with the stamp,
+nothing else).  Outputs whose stamps are not among the input
 stamps sent mean the node is not following the input: that run is an error.
 """
 
 from __future__ import annotations
 
+from functools import partial
 import math
 import threading
 import time
 from typing import Any, Callable
 
 from iscm_ros.interface import DEFAULT_JOINT_NAMES, DRIVE_TOPIC, STATE_QOS_DEPTH
-from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.files import python_floor_command
+from iscm_ros.tools.bench.node_run import measure_node, measure_process
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, Row
 
 #: The crank angle the feed sends [rad]: CENTRE + AMPLITUDE sin(2 pi FREQUENCY t).
 CENTRE, AMPLITUDE, FREQUENCY = 1.0, 0.5, 1.0
 #: Outputs of a window that must carry an input stamp (the rest: the node's own clock).
 MIN_MATCHED_FRACTION = 0.99
+#: The run of rclpy's floor for a driven node, and its subject in the table.
+RELAY = 'floor_python'
+RELAY_SUBJECT = 'floor (Python, rclpy, relay)'
 
 
 class JointStateFeed:
@@ -108,13 +115,18 @@ def measure_drive(settings: dict[str, Any]) -> dict[str, Any]:
     runs = [('baseline', settings['baseline_command'] + ['--drive'], None)]
     runs += [('iscm_node', settings['node_command'], executor)
              for executor in settings['executors']]
+    runs.append((RELAY, python_floor_command(rate, relay=True), None))
+    feed = partial(JointStateFeed, rate=rate)
     for name, command, executor in runs:
-        result = measure_node(
-            command, settings['params_file'], rate, settings['duration'], settings['warmup'],
-            executor=executor, avoid_domains=used,
-            extra_args=['-p', 'drive.mode:=joint_state',
-                        '-p', f'drive.joint:={DEFAULT_JOINT_NAMES[0]}'],
-            feed=lambda node: JointStateFeed(node, rate))
+        if name == RELAY:
+            result = measure_process(command, rate, settings['duration'], settings['warmup'],
+                                     avoid_domains=used, feed=feed)
+        else:
+            result = measure_node(
+                command, settings['params_file'], rate, settings['duration'],
+                settings['warmup'], executor=executor, avoid_domains=used,
+                extra_args=['-p', 'drive.mode:=joint_state',
+                            '-p', f'drive.joint:={DEFAULT_JOINT_NAMES[0]}'], feed=feed)
         used.append(result['domain_id'])
         result.update({'node': name, 'rate': rate, 'executor': executor})
         if 'error' not in result and result['matched_fraction'] < MIN_MATCHED_FRACTION:
@@ -135,6 +147,8 @@ def drive_rows(data: dict[str, Any]) -> list[Row]:
         chunk = rows[index * per_run:(index + 1) * per_run]
         for row in chunk:
             row['section'] = 'drive ' + row['section']
+            if run['node'] == RELAY:
+                row['subject'] = RELAY_SUBJECT
         value = run.get('input_rate_hz', math.nan)
         out += chunk + [make_row(chunk[0]['section'], chunk[0]['subject'],
                                  'input rate sent by the bench', 'input_rate_hz', value, 'Hz',

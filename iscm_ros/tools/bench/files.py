@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""What the bench runs and reads: the node and baseline commands, the parameter file."""
+"""What the bench runs and reads: the node, baseline and rclpy-floor commands, parameters."""
 
 from __future__ import annotations
 
@@ -20,11 +20,15 @@ import os
 import sys
 
 import iscm_ros
+from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC,
+                                STATE_QOS_DEPTH)
 from iscm_ros.tools.ros_env import find_node_executable, isolated_environment
 
 #: The directory that holds the iscm_ros package (the source tree, or site-packages).
 SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(iscm_ros.__file__)))
 BASELINE_MODULE = 'iscm_ros.tools.bench_baseline'
+#: Run as ``python -m``: no module of the bench package imports it.
+PYTHON_FLOOR_MODULE = 'iscm_ros.tools.bench.python_floor'
 
 
 def node_command() -> list[str]:
@@ -36,6 +40,13 @@ def node_command() -> list[str]:
 def baseline_command() -> list[str]:
     """Return the baseline node command."""
     return [sys.executable, '-m', BASELINE_MODULE]
+
+
+def python_floor_command(rate: float, relay: bool = False) -> list[str]:
+    """Return rclpy's floor (:mod:`.python_floor`) for iscm_node's seven messages at ``rate``."""
+    return ([sys.executable, '-m', PYTHON_FLOOR_MODULE] + ['--relay'] * relay
+            + [repr(float(rate)), str(STATE_QOS_DEPTH), JOINT_STATES_TOPIC,
+               ','.join(DEFAULT_JOINT_NAMES)] + list(FLOAT_TOPICS))
 
 
 def default_params_file(name: str = 'iscm.yaml') -> str:

@@ -31,14 +31,13 @@ from __future__ import annotations
 
 import math
 import shutil
-import sys
 import tempfile
 from typing import Any
 
 from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC,
                                 MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
                                 STATE_QOS_DEPTH)
-from iscm_ros.tools.bench.files import default_params_file
+from iscm_ros.tools.bench.files import default_params_file, python_floor_command
 from iscm_ros.tools.bench.floor import build_floor, floor_command
 from iscm_ros.tools.bench.node_run import measure_node, measure_process
 from iscm_ros.tools.bench.suspension import macpherson_command
@@ -53,7 +52,6 @@ FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C
 #: Which floors each node is read against (its own messages); the target is on the first.
 FLOOR_OF = {'baseline': ('floor', 'floor_python'), 'iscm_node': ('floor', 'floor_python'),
             'macpherson_node': ('floor_corner',), 'floor_python': ('floor',)}
-PYTHON_FLOOR_MODULE = 'iscm_ros.tools.bench.python_floor'
 #: iscm_node's CPU against the floor, at 1 kHz (issue 11).
 FLOOR_TARGET = ('<= 1.3 x floor', 1.3)
 
@@ -96,11 +94,8 @@ def measure_typed(settings: dict[str, Any]) -> dict[str, Any]:
                                      float_topics=topics, typed=True), name, None)
     finally:
         shutil.rmtree(directory, ignore_errors=True)
-    command = floor_command(sys.executable, rate, STATE_QOS_DEPTH, JOINT_STATES_TOPIC,
-                            DEFAULT_JOINT_NAMES, FLOAT_TOPICS)
-    command[1:1] = ['-m', PYTHON_FLOOR_MODULE]  # python -m module, then floor.c's arguments
-    keep(measure_process(command, rate, duration, warmup, avoid_domains=used, typed=True),
-         FLOOR_NODES[2], None)
+    keep(measure_process(python_floor_command(rate), rate, duration, warmup,
+                         avoid_domains=used, typed=True), FLOOR_NODES[2], None)
     return {'rate': rate, 'nodes': nodes, 'notes': notes}
 
 
