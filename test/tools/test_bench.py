@@ -126,8 +126,8 @@ def test_bench_json_has_every_figure_finite():
     # Typed subscribers: the same runs plus the C floor, all on every topic of the node.
     typed = report['typed']
     typed_runs = {(run['node'], run['executor']): run for run in typed['nodes']}
-    expected = {('baseline', None), ('iscm_node', 'events'), ('macpherson_node', 'events'),
-                ('floor_python', None)}
+    expected = {('baseline', None), ('iscm_node', 'events'), ('baseline_corner', None),
+                ('macpherson_node', 'events'), ('floor_python', None)}
     assert set(typed_runs) == expected | (
         {('floor', None), ('floor_corner', None)} if HAS_COMPILER else set())
     assert typed['notes'] == ([] if HAS_COMPILER else [typed['notes'][0]])
@@ -136,7 +136,8 @@ def test_bench_json_has_every_figure_finite():
         assert run['subscriber'] == 'typed'
         assert all(_finite(run[key]) for key in NODE_KEYS), run
         assert set(run['topic_rates_hz']) == {JOINT_STATES_TOPIC, *(
-            MACPHERSON_FLOAT_TOPICS if name in ('macpherson_node', 'floor_corner')
+            MACPHERSON_FLOAT_TOPICS if name in ('baseline_corner', 'macpherson_node',
+                                                'floor_corner')
             else FLOAT_TOPICS)}
         assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
     assert all(run['subscriber'] == 'raw' for run in report['nodes'])
@@ -146,8 +147,9 @@ def test_bench_json_has_every_figure_finite():
     if HAS_COMPILER:
         expected |= {('baseline', 'CPU / floor (C, rcl, 7 topics)'),
                      ('iscm_node (events)', 'CPU / floor (C, rcl, 7 topics)'),
-                     ('floor_python', 'CPU / floor (C, rcl, 7 topics)'),
-                     ('macpherson_node (events)', 'CPU / floor (C, rcl, 11 topics)')}
+                     ('floor (Python, rclpy, 7 topics)', 'CPU / floor (C, rcl, 7 topics)'),
+                     ('macpherson_node (events)', 'CPU / floor (C, rcl, 11 topics)'),
+                     ('baseline (corner)', 'CPU / floor (C, rcl, 11 topics)')}
     assert {(row['subject'], row['figure']) for row in floor_rows} == expected
     assert all(_finite(row['value']) and row['pass'] is None for row in floor_rows)
 
@@ -311,6 +313,7 @@ def test_bench_table_typed_section_reads_cpu_against_the_floor():
     nodes = [dict(figures, node='baseline', rate=1000.0, executor=None),
              dict(figures, node='iscm_node', rate=1000.0, executor='events', cpu_cores=0.12),
              dict(figures, node='floor', rate=1000.0, executor=None, cpu_cores=0.1),
+             dict(figures, node='baseline_corner', rate=1000.0, executor=None, cpu_cores=1.0),
              dict(figures, node='macpherson_node', rate=1000.0, executor='events',
                   cpu_cores=0.3),
              dict(figures, node='floor_corner', rate=1000.0, executor=None, cpu_cores=0.15),
@@ -322,15 +325,15 @@ def test_bench_table_typed_section_reads_cpu_against_the_floor():
     over = {row['subject']: row for row in report['rows'] if row['key'] == 'cpu_over_floor'
             and 'Python' not in row['figure']}
     assert set(over) == {'baseline', 'iscm_node (events)', 'macpherson_node (events)',
-                         'floor_python'}
+                         'floor (Python, rclpy, 7 topics)', 'baseline (corner)'}
     # rclpy's floor: what the same seven messages cost through rclpy alone; no target.
     over_python = {row['subject']: row for row in report['rows']
                    if row['figure'] == 'CPU / floor (Python, rclpy, 7 topics)'}
     assert set(over_python) == {'baseline', 'iscm_node (events)'}
     assert over_python['iscm_node (events)']['value'] == pytest.approx(1.5)
     assert over_python['iscm_node (events)']['pass'] is None
-    assert over['floor_python']['value'] == pytest.approx(0.8)
-    assert over['floor_python']['pass'] is None
+    assert over['floor (Python, rclpy, 7 topics)']['value'] == pytest.approx(0.8)
+    assert over['floor (Python, rclpy, 7 topics)']['pass'] is None
     # Each node against the floor of its own messages: macpherson_node's eleven topics.
     assert over['macpherson_node (events)']['value'] == pytest.approx(2.0)
     assert over['macpherson_node (events)']['figure'] == 'CPU / floor (C, rcl, 11 topics)'
@@ -343,5 +346,8 @@ def test_bench_table_typed_section_reads_cpu_against_the_floor():
     assert floor_cpu['pass'] is None and floor_cpu['ratio'] == pytest.approx(0.2)
     table = bench.format_table(report)
     assert 'NOTE floor skipped: why' in table
-    # macpherson_node has iscm_node's node targets: its 0.6x baseline CPU fails the 0.35x.
-    assert table.splitlines()[-1] == 'targets: 8/9 PASS'
+    # macpherson_node has iscm_node's node targets, its CPU against the corner baseline.
+    corner_cpu = next(row for row in report['rows'] if row['key'] == 'cpu_cores'
+                      and row['subject'] == 'macpherson_node (events)')
+    assert corner_cpu['ratio'] == pytest.approx(0.3) and corner_cpu['pass'] is True
+    assert table.splitlines()[-1] == 'targets: 9/9 PASS'

@@ -18,7 +18,8 @@ The typed-subscriber section: the nodes under the load most users put on them.
 The same runs as the node sections (:func:`.node_run.measure_node`), at the first rate
 of the run (1 kHz by default), but the bench subscribes to every state topic with plain
 typed rclpy subscriptions (each message deserialised into a Python object) instead of
-raw ones: the baseline, iscm_node per executor, macpherson_node (events), the C
+raw ones: the baseline, iscm_node per executor, the corner baseline and
+macpherson_node (events; read against the corner baseline, as in its own section), the C
 reference publisher of :mod:`.floor` twice -- iscm_node's seven typed messages, then
 macpherson_node's eleven, through rcl with no Python: the middleware's floor -- and
 :mod:`.python_floor`, the same seven messages through rclpy with nothing else: rclpy's
@@ -40,7 +41,7 @@ from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_
 from iscm_ros.tools.bench.files import default_params_file, python_floor_command
 from iscm_ros.tools.bench.floor import build_floor, floor_command
 from iscm_ros.tools.bench.node_run import measure_node, measure_process
-from iscm_ros.tools.bench.suspension import macpherson_command
+from iscm_ros.tools.bench.suspension import BASELINE_MODE, BASELINE_SUBJECT, macpherson_command
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 
 #: The floor runs: iscm_node's seven messages and macpherson_node's eleven in C, the seven
@@ -51,7 +52,12 @@ FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C
                   'floor_python': 'floor (Python, rclpy, 7 topics)'}
 #: Which floors each node is read against (its own messages); the target is on the first.
 FLOOR_OF = {'baseline': ('floor', 'floor_python'), 'iscm_node': ('floor', 'floor_python'),
-            'macpherson_node': ('floor_corner',), 'floor_python': ('floor',)}
+            'baseline_corner': ('floor_corner',), 'macpherson_node': ('floor_corner',),
+            'floor_python': ('floor',)}
+#: macpherson_node's runs, read against the corner baseline (bench_baseline --corner).
+CORNER_BASELINE = 'baseline_corner'
+CORNER_RUNS = (CORNER_BASELINE, 'macpherson_node')
+SUBJECTS = {**FLOOR_SUBJECTS, CORNER_BASELINE: BASELINE_SUBJECT}
 #: iscm_node's CPU against the floor, at 1 kHz (issue 11).
 FLOOR_TARGET = ('<= 1.3 x floor', 1.3)
 
@@ -74,8 +80,12 @@ def measure_typed(settings: dict[str, Any]) -> dict[str, Any]:
         keep(measure_node(settings['node_command'], settings['params_file'], rate, duration,
                           warmup, executor=executor, avoid_domains=used, typed=True),
              'iscm_node', executor)
-    keep(measure_node(macpherson_command(), default_params_file('macpherson.yaml'), rate,
-                      duration, warmup, executor='events', avoid_domains=used,
+    corner = default_params_file('macpherson.yaml')
+    keep(measure_node(settings['baseline_command'] + [BASELINE_MODE], corner, rate, duration,
+                      warmup, avoid_domains=used, float_topics=MACPHERSON_FLOAT_TOPICS,
+                      typed=True), CORNER_BASELINE, None)
+    keep(measure_node(macpherson_command(), corner, rate, duration, warmup,
+                      executor='events', avoid_domains=used,
                       float_topics=MACPHERSON_FLOAT_TOPICS, typed=True),
          'macpherson_node', 'events')
     notes = []
@@ -102,10 +112,16 @@ def measure_typed(settings: dict[str, Any]) -> dict[str, Any]:
 def typed_rows(data: dict[str, Any]) -> list[Row]:
     """Return the node rows (ratios to the baseline) and each CPU against its floor."""
     rows = []
-    for row in node_rows(data['nodes']):
-        row['section'] = 'typed sub ' + row['section']
-        row['subject'] = FLOOR_SUBJECTS.get(row['subject'], row['subject'])
-        rows.append(row)
+    # Two groups, each read against its own baseline: iscm_node's and the corner's.
+    corner = [dict(run, node='baseline') if run['node'] == CORNER_BASELINE else run
+              for run in data['nodes'] if run['node'] in CORNER_RUNS]
+    iscm = [run for run in data['nodes'] if run['node'] not in CORNER_RUNS]
+    for group, baseline_subject in ((iscm, 'baseline'), (corner, BASELINE_SUBJECT)):
+        for row in node_rows(group):
+            row['section'] = 'typed sub ' + row['section']
+            row['subject'] = baseline_subject if row['subject'] == 'baseline' else \
+                SUBJECTS.get(row['subject'], row['subject'])
+            rows.append(row)
     floors = {run['node']: run for run in data['nodes']
               if run['node'] in FLOOR_NODES and 'error' not in run}
     for run in data['nodes']:
@@ -113,7 +129,8 @@ def typed_rows(data: dict[str, Any]) -> list[Row]:
             floor = floors.get(name)
             if floor is None:
                 continue
-            subject = run['node'] + (f' ({run["executor"]})' if run.get('executor') else '')
+            subject = SUBJECTS.get(run['node'], run['node']) + (
+                f' ({run["executor"]})' if run.get('executor') else '')
             value = run.get('cpu_cores', math.nan) / floor['cpu_cores'] \
                 if floor['cpu_cores'] else math.nan
             target, passed = None, None
