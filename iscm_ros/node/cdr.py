@@ -152,7 +152,8 @@ def unpack_joint_state(data: bytes) -> JointStateFields:
     Read the stamp, names, positions and velocities of a serialised JointState.
 
     Raises ValueError for bytes that are not a little-endian XCDR1 JointState (another
-    encoding, truncated or corrupt data); effort is not read.
+    encoding, truncated or corrupt data).  Effort is not read, so a message cut short
+    inside it still reads (a drive uses no effort).
     """
     if data[:2] != CDR_LE[:2]:
         raise ValueError(f'encapsulation {bytes(data[:2]).hex()} is not CDR little endian')

@@ -55,10 +55,11 @@ from iscm_ros.node.drive_input import QOS_OVERRIDES, qos_overrides_checked
 from iscm_ros.node.state_publisher import StatePublisher
 from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import ConfigError, ParameterSpec
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
@@ -136,6 +137,7 @@ class ManagedNode(LifecycleNodeMixin):
         self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD,
                                                     self._publish_diagnostics)
         self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_on_set_parameters_callback(self._refuse_clock_change)
         self.add_post_set_parameters_callback(self._apply_parameters)
         if self.managed:
             LifecycleNodeMixin.__init__(self)
@@ -146,6 +148,17 @@ class ManagedNode(LifecycleNodeMixin):
         if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
             # Timers on ROS time do not fire before the first /clock message.
             self.get_logger().info('use_sim_time is true: waiting for /clock')
+
+    def _refuse_clock_change(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Refuse a runtime change of use_sim_time: the ticks' clock is chosen at start-up."""
+        for parameter in parameters:
+            if parameter.name == 'use_sim_time' and parameter.value != self._use_sim_time:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'use_sim_time = {parameter.value!r}: read once at start-up (the '
+                           'tick timer follows the clock chosen then); restart the node '
+                           'with -p use_sim_time:=... to change it')
+        return SetParametersResult(successful=True)
 
     @property
     def lifecycle_state(self) -> Optional[str]:

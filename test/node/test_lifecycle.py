@@ -20,10 +20,9 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import angle_difference
-from iscm_ros.node.diagnostics import LIFECYCLE_STATE_KEY
 from iscm_ros.node.iscm_node import IscmNode
+from lifecycle_client import assert_silent, change_state, get_state, wait_for_lifecycle_status
 from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 import pytest
 import rclpy
 from rclpy.context import Context
@@ -44,28 +43,6 @@ PAUSE = 1.5
 STATE_TOPICS = ('/joint_states', '/coupler_length', '/mechanism_markers')
 
 
-def _call(listener: Listener, service_type, name: str, request, timeout: float = 10.0):
-    client = listener.node.create_client(service_type, f'{NODE}/{name}')
-    try:
-        assert client.wait_for_service(timeout_sec=timeout), f'{NODE}/{name} not available'
-        future = client.call_async(request)
-        assert listener.wait_for(future.done, timeout), f'{NODE}/{name} did not answer'
-        return future.result()
-    finally:
-        listener.node.destroy_client(client)
-
-
-def change_state(listener: Listener, transition_id: int) -> bool:
-    """Call ~/change_state; return its success."""
-    request = ChangeState.Request(transition=Transition(id=transition_id))
-    return _call(listener, ChangeState, 'change_state', request).success
-
-
-def get_state(listener: Listener) -> str:
-    """Call ~/get_state; return the label of the current state."""
-    return _call(listener, GetState, 'get_state', GetState.Request()).current_state.label
-
-
 def subscribe(listener: Listener) -> None:
     listener.subscribe('/joint_states', JointState)
     listener.subscribe('/coupler_length', Float64)
@@ -73,63 +50,37 @@ def subscribe(listener: Listener) -> None:
     listener.subscribe('/diagnostics', DiagnosticArray)
 
 
-def published(listener: Listener) -> int:
-    return sum(len(listener.received(topic)) for topic in STATE_TOPICS)
-
-
-def wait_for_diagnostics(listener: Listener, state: str) -> DiagnosticStatus:
-    """Wait for a /diagnostics status that names lifecycle ``state``; return it."""
-    def matching():
-        for array in listener.received('/diagnostics'):
-            for status in array.status:
-                values = {value.key: value.value for value in status.values}
-                if values.get(LIFECYCLE_STATE_KEY) == state:
-                    return status
-        return None
-    listener.clear()
-    assert listener.wait_for(lambda: matching() is not None, 5.0), state
-    return matching()
-
-
-def assert_silent(listener: Listener, seconds: float = PAUSE) -> None:
-    """Assert that no state topic carries anything for ``seconds``."""
-    time.sleep(0.3)  # samples already in flight when the transition returned
-    listener.clear()
-    time.sleep(seconds)
-    assert published(listener) == 0
-
-
 def test_every_transition_and_a_continuous_resume(domain):
     parameters = {'managed': True, 'crank_velocity': CRANK_VELOCITY}
     with Listener(domain) as listener, NodeProcess(domain, parameters=parameters) as node:
         subscribe(listener)
-        assert get_state(listener) == 'unconfigured'
-        assert wait_for_diagnostics(listener, 'unconfigured').level == DiagnosticStatus.OK
-        assert_silent(listener)
+        assert get_state(listener, NODE) == 'unconfigured'
+        assert wait_for_lifecycle_status(listener, 'unconfigured').level == DiagnosticStatus.OK
+        assert_silent(listener, STATE_TOPICS, PAUSE)
 
-        assert change_state(listener, Transition.TRANSITION_CONFIGURE)
-        assert get_state(listener) == 'inactive'
-        assert wait_for_diagnostics(listener, 'inactive').level == DiagnosticStatus.OK
-        assert_silent(listener)
+        assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
+        assert get_state(listener, NODE) == 'inactive'
+        assert wait_for_lifecycle_status(listener, 'inactive').level == DiagnosticStatus.OK
+        assert_silent(listener, STATE_TOPICS, PAUSE)
 
-        assert change_state(listener, Transition.TRANSITION_ACTIVATE)
-        assert get_state(listener) == 'active'
+        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
+        assert get_state(listener, NODE) == 'active'
         assert len(listener.wait_for_messages('/joint_states', 50)) >= 50
         assert listener.wait_for_messages('/mechanism_markers', 1)
-        assert wait_for_diagnostics(listener, 'active').level == DiagnosticStatus.OK
+        assert wait_for_lifecycle_status(listener, 'active').level == DiagnosticStatus.OK
 
-        assert change_state(listener, Transition.TRANSITION_DEACTIVATE)
-        assert get_state(listener) == 'inactive'
+        assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
+        assert get_state(listener, NODE) == 'inactive'
         time.sleep(0.3)
         last = listener.received('/joint_states')[-1]
-        assert_silent(listener)
+        assert_silent(listener, STATE_TOPICS, PAUSE)
         # A runtime set while inactive applies from the frozen angle on.
         velocity = 2.0 * CRANK_VELOCITY
         assert set_parameters(listener, NODE, {'crank_velocity': velocity})[0].successful
-        assert_silent(listener, 0.5)
+        assert_silent(listener, STATE_TOPICS, 0.5)
 
         sent_ns = time.time_ns()  # the node stamps with the same (system) clock
-        assert change_state(listener, Transition.TRANSITION_ACTIVATE)
+        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
         resumed = listener.wait_for_messages('/joint_states', 20)
         assert len(resumed) >= 20
         first = resumed[0]
@@ -145,22 +96,22 @@ def test_every_transition_and_a_continuous_resume(domain):
             step = angle_difference(later.position[0], earlier.position[0])
             assert step == pytest.approx(velocity * dt, abs=1e-9)
 
-        assert change_state(listener, Transition.TRANSITION_DEACTIVATE)
-        assert change_state(listener, Transition.TRANSITION_CLEANUP)
-        assert get_state(listener) == 'unconfigured'
-        assert wait_for_diagnostics(listener, 'unconfigured').level == DiagnosticStatus.OK
-        assert_silent(listener)
+        assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
+        assert change_state(listener, NODE, Transition.TRANSITION_CLEANUP)
+        assert get_state(listener, NODE) == 'unconfigured'
+        assert wait_for_lifecycle_status(listener, 'unconfigured').level == DiagnosticStatus.OK
+        assert_silent(listener, STATE_TOPICS, PAUSE)
 
         # Configured again from scratch: the publishers come back.
-        assert change_state(listener, Transition.TRANSITION_CONFIGURE)
-        assert change_state(listener, Transition.TRANSITION_ACTIVATE)
+        assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
+        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
         listener.clear()
         assert listener.wait_for_messages('/joint_states', 10)
 
-        assert change_state(listener, Transition.TRANSITION_ACTIVE_SHUTDOWN)
-        assert get_state(listener) == 'finalized'
-        assert wait_for_diagnostics(listener, 'finalized').level == DiagnosticStatus.OK
-        assert_silent(listener)
+        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVE_SHUTDOWN)
+        assert get_state(listener, NODE) == 'finalized'
+        assert wait_for_lifecycle_status(listener, 'finalized').level == DiagnosticStatus.OK
+        assert_silent(listener, STATE_TOPICS, PAUSE)
         assert node.process.poll() is None
         status, _ = node.stop(signal.SIGINT)
     assert status == 0, node.stderr
@@ -177,20 +128,20 @@ def test_a_bad_parameter_file_fails_configure_cleanly(domain, tmp_path):
         """))
     with Listener(domain) as listener, NodeProcess(domain, params_file=str(params_file)) as node:
         subscribe(listener)
-        assert get_state(listener) == 'unconfigured'
-        assert not change_state(listener, Transition.TRANSITION_CONFIGURE)
-        assert get_state(listener) == 'unconfigured'
+        assert get_state(listener, NODE) == 'unconfigured'
+        assert not change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
+        assert get_state(listener, NODE) == 'unconfigured'
         assert node.process.poll() is None
-        status = wait_for_diagnostics(listener, 'unconfigured')
+        status = wait_for_lifecycle_status(listener, 'unconfigured')
         assert status.level == DiagnosticStatus.ERROR
         assert 'slider_offset = 0.025' in status.message
-        assert_silent(listener, 0.5)
+        assert_silent(listener, STATE_TOPICS, 0.5)
 
         # Fixing the value at run time makes the next configure succeed.
         assert set_parameters(listener, NODE, {'slider_offset': 0.005})[0].successful
-        assert change_state(listener, Transition.TRANSITION_CONFIGURE)
-        assert get_state(listener) == 'inactive'
-        assert change_state(listener, Transition.TRANSITION_ACTIVATE)
+        assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
+        assert get_state(listener, NODE) == 'inactive'
+        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
         assert listener.wait_for_messages('/joint_states', 5)
         exit_status, _ = node.stop(signal.SIGINT)
     assert exit_status == 0, node.stderr

@@ -104,3 +104,32 @@ def test_spin_until_shutdown_runs_the_ticks_at_the_publish_rate(default_context,
     expected = window * node.config.publish_rate  # 50 at the default 100 Hz
     # Behaviour, not timing: it ticks, about at its rate (a loaded machine loses a few).
     assert 0.5 * expected <= len(published) <= expected + 2
+
+
+@pytest.mark.parametrize('node_class', NODES)
+def test_a_publish_rate_change_leaves_one_loop_timer_at_the_new_period(context, node_class):
+    loop = TickLoop()
+    node = node_class(context=context, tick_loop=loop)
+    try:
+        [result] = node.set_parameters([Parameter('publish_rate', value=250.0)])
+        assert result.successful, result.reason
+        [timer] = loop.timers
+        assert timer.period_ns == 4_000_000
+        assert _tick_timers(node) == []
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize('node_class', NODES)
+def test_use_sim_time_cannot_change_at_runtime(context, node_class):
+    """The ticks' clock is chosen at start-up: a change would tick on one, stamp with another."""
+    node = node_class(context=context, tick_loop=TickLoop())
+    try:
+        [result] = node.set_parameters([Parameter('use_sim_time', value=True)])
+        assert not result.successful
+        assert result.reason.startswith('use_sim_time = True: read once at start-up')
+        assert node.get_parameter('use_sim_time').value is False
+        [result] = node.set_parameters([Parameter('use_sim_time', value=False)])
+        assert result.successful  # the value in force: nothing changes
+    finally:
+        node.destroy_node()

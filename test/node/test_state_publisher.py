@@ -101,34 +101,38 @@ def test_another_state_shape_is_published_field_by_field(serialised, monkeypatch
         assert values == [getattr(state, topic) for state in states]
 
 
-def test_a_field_the_state_lacks_is_refused_by_name():
+@pytest.fixture
+def talker():
     context = Context()
     rclpy.init(context=context, domain_id=random_domain_id(),
                signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    try:
-        node = rclpy.create_node('talker', context=context)
-        with pytest.raises(ValueError, match="'wheel_travel' is not a state field"):
-            StatePublisher(node, CornerState._fields, ['arm_joint'], ['arm_angle'],
-                           ['arm_rate'], ['wheel_travel'])
-        with pytest.raises(ValueError, match='one position and one velocity field per joint'):
-            StatePublisher(node, CornerState._fields, ['arm_joint', 'strut_joint'],
-                           ['arm_angle'], ['arm_rate'], [])
-        node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=context)
+    node = rclpy.create_node('talker', context=context)
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
 
 
-def test_bytes_go_to_the_handle_and_to_publish_without_one():
+def test_a_field_the_state_lacks_is_refused_by_name(talker):
+    with pytest.raises(ValueError, match="'wheel_travel' is not a state field"):
+        StatePublisher(talker, CornerState._fields, ['arm_joint'], ['arm_angle'],
+                       ['arm_rate'], ['wheel_travel'])
+    with pytest.raises(ValueError, match='one position and one velocity field per joint'):
+        StatePublisher(talker, CornerState._fields, ['arm_joint', 'strut_joint'],
+                       ['arm_angle'], ['arm_rate'], [])
+
+
+def test_bytes_go_to_the_handle_and_to_publish_without_one(talker, monkeypatch):
     """Serialised messages skip Publisher.publish's dispatch when rclpy has publish_raw."""
-    context = Context()
-    rclpy.init(context=context, domain_id=random_domain_id(),
-               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    try:
-        node = rclpy.create_node('talker', context=context)
-        publisher = node.create_publisher(Float64, 'x', 1)
-        assert state_publisher.bytes_publisher(publisher) == publisher.handle.publish_raw
-        node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=context)
+    publisher = talker.create_publisher(Float64, 'x', 1)
+    assert state_publisher.bytes_publisher(publisher) == publisher.handle.publish_raw
     older = SimpleNamespace(handle=SimpleNamespace(), publish=lambda data: None)
     assert state_publisher.bytes_publisher(older) is older.publish
+    sent = []
+    monkeypatch.setattr(state_publisher, 'bytes_publisher',
+                        lambda publisher: lambda data: sent.append((publisher.topic_name, data)))
+    states = StatePublisher(talker, CornerState._fields, ['arm_joint'], ['arm_angle'],
+                            ['arm_rate'], ['camber_angle'], joint_states_topic='corner')
+    assert states.serialised
+    states.publish(1_500_000_000, _state(1))
+    assert [topic for topic, _ in sent] == ['/corner', '/camber_angle']
+    assert all(isinstance(data, bytes) for _, data in sent)

@@ -54,9 +54,9 @@ FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C
 FLOOR_OF = {'baseline': ('floor', 'floor_python'), 'iscm_node': ('floor', 'floor_python'),
             'baseline_corner': ('floor_corner',), 'macpherson_node': ('floor_corner',),
             'floor_python': ('floor',)}
-#: macpherson_node's runs, read against the corner baseline (bench_baseline --corner).
+#: The eleven-topic runs, read against the corner baseline (bench_baseline --corner).
 CORNER_BASELINE = 'baseline_corner'
-CORNER_RUNS = (CORNER_BASELINE, 'macpherson_node')
+CORNER_RUNS = (CORNER_BASELINE, 'macpherson_node', 'floor_corner')
 SUBJECTS = {**FLOOR_SUBJECTS, CORNER_BASELINE: BASELINE_SUBJECT}
 #: iscm_node's CPU against the floor, at 1 kHz (issue 11).
 FLOOR_TARGET = ('<= 1.3 x floor', 1.3)
