@@ -96,3 +96,18 @@ COLOURS = {
     'joint': (0.85, 0.10, 0.10, 1.0),
     'label': (1.0, 1.0, 1.0, 1.0),
 }
+#: RGBA of the MacPherson corner's parts, the same in macpherson_node's markers and in
+#: macpherson-urdf's materials (named ``macpherson_<part>`` there).
+MACPHERSON_COLOURS = {
+    'body': (0.15, 0.15, 0.15, 1.0),
+    'reference': (0.55, 0.55, 0.55, 0.6),
+    'arm': (0.20, 0.45, 0.90, 1.0),
+    'rod': (0.75, 0.75, 0.80, 1.0),
+    'damper': (0.20, 0.70, 0.30, 1.0),
+    'knuckle': (0.95, 0.55, 0.10, 1.0),
+    'wheel': (0.10, 0.10, 0.10, 0.5),
+    'construction': (0.85, 0.10, 0.10, 0.8),
+    'roll_center': (0.60, 0.10, 0.80, 0.9),
+}
+#: Tyre width as a fraction of the wheel radius (front view), in the markers and the URDF.
+TYRE_WIDTH_FRACTION = 0.65

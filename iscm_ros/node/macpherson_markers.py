@@ -65,6 +65,7 @@ import math
 from typing import NamedTuple, Protocol, Union
 
 from geometry_msgs.msg import Point
+from iscm_ros.interface import MACPHERSON_COLOURS, TYRE_WIDTH_FRACTION
 from iscm_ros.node.marker_parts import delete_all, new_marker, set_stamp, Stamp
 from iscm_ros.suspension import CornerPoints, MacPhersonCorner
 from visualization_msgs.msg import Marker, MarkerArray
@@ -90,20 +91,6 @@ DYNAMIC_IDS = (LOWER_ARM_ID, PISTON_ROD_ID, DAMPER_ID, KNUCKLE_ID, WHEEL_ID, ARM
 BOX_MARGIN = 10.0
 #: Damper tube length as a fraction of the shortest strut length.
 DAMPER_FRACTION = 0.5
-#: Tyre width as a fraction of the wheel radius (front view).
-TYRE_WIDTH_FRACTION = 0.65
-
-COLOURS = {
-    'body': (0.15, 0.15, 0.15, 1.0),
-    'reference': (0.55, 0.55, 0.55, 0.6),
-    'arm': (0.20, 0.45, 0.90, 1.0),
-    'rod': (0.75, 0.75, 0.80, 1.0),
-    'damper': (0.20, 0.70, 0.30, 1.0),
-    'knuckle': (0.95, 0.55, 0.10, 1.0),
-    'wheel': (0.10, 0.10, 0.10, 0.5),
-    'construction': (0.85, 0.10, 0.10, 0.8),
-    'roll_center': (0.60, 0.10, 0.80, 0.9),
-}
 
 YZ = tuple[float, float]
 
@@ -194,7 +181,7 @@ def _size(corner: MacPhersonCorner) -> float:
 
 
 def _marker(marker_id: int, kind: int, frame_id: str, colour: str, points: int = 0) -> Marker:
-    return new_marker(NAMESPACE, marker_id, kind, frame_id, COLOURS[colour], points)
+    return new_marker(NAMESPACE, marker_id, kind, frame_id, MACPHERSON_COLOURS[colour], points)
 
 
 def _set(point: Point, yz: YZ) -> None:
@@ -312,7 +299,7 @@ class MacPhersonMarkers:
                                        (self.roll_center, rc, 'roll_center')):
             marker.pose.position.x = 0.0
             marker.pose.position.y, marker.pose.position.z = box.nearest(centre)
-            marker.color.a = COLOURS[colour][3] if box.contains(centre) else 0.0
+            marker.color.a = MACPHERSON_COLOURS[colour][3] if box.contains(centre) else 0.0
         for marker in self.dynamic:
             set_stamp(marker, stamp_ns)
         return self.complete

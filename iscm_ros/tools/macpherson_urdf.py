@@ -68,7 +68,8 @@ import sys
 from typing import Any, Mapping, Optional, Sequence
 import xml.etree.ElementTree as ElementTree
 
-from iscm_ros.interface import MACPHERSON_JOINT_NAMES, MACPHERSON_NODE_NAME
+from iscm_ros.interface import (MACPHERSON_COLOURS, MACPHERSON_JOINT_NAMES, MACPHERSON_NODE_NAME,
+                                TYRE_WIDTH_FRACTION)
 from iscm_ros.parameters.macpherson_node import build_config
 from iscm_ros.suspension import MacPhersonCorner
 from iscm_ros.tools.urdf_cli import urdf_main
@@ -91,17 +92,9 @@ DENSITY = 7850.0
 #: Placeholders: the model is kinematic only [N m or N], [rad/s or m/s].
 EFFORT_LIMIT = 1000.0
 VELOCITY_LIMIT = 100.0
-#: Tyre width as a fraction of the wheel radius.
-TYRE_WIDTH_FRACTION = 0.65
-
-MATERIALS = {
-    'macpherson_body': (0.15, 0.15, 0.15, 1.0),
-    'macpherson_arm': (0.20, 0.45, 0.90, 1.0),
-    'macpherson_rod': (0.75, 0.75, 0.80, 1.0),
-    'macpherson_damper': (0.20, 0.70, 0.30, 1.0),
-    'macpherson_knuckle': (0.95, 0.55, 0.10, 1.0),
-    'macpherson_wheel': (0.10, 0.10, 0.10, 0.6),
-}
+#: The URDF's materials: the markers' colours of the solid parts.
+MATERIALS = {f'macpherson_{part}': MACPHERSON_COLOURS[part]
+             for part in ('body', 'arm', 'rod', 'damper', 'knuckle', 'wheel')}
 
 YZ = tuple[float, float]
 
