@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Pure helpers shared by the tests (no ROS import): angle arithmetic, ROS module names."""
+"""Pure helpers shared by the tests (no ROS import): angle arithmetic, URDF poses, ROS names."""
 
 import math
 
@@ -31,6 +31,21 @@ def angle_difference(a, b):
     if difference.ndim == 0:
         return math.remainder(float(difference), _TWO_PI)
     return np.vectorize(math.remainder, otypes=[float])(difference, _TWO_PI)
+
+
+def set_configuration(model, configuration):
+    """
+    Pose the yourdfpy ``model`` at ``configuration`` (joint name -> value), recomputed.
+
+    trimesh's scene graph caches transforms under a hash of the joint transforms that a
+    configuration next to the previous one (a joint within ~1e-7) can leave unchanged:
+    its transforms then come back stale by ~1e-9 m (seen: a 3.8e-9 m loop gap in a node's
+    JointState stream that closes to 1e-17 m).  Passing through a distant pose, read once,
+    makes the next read recompute.
+    """
+    model.update_cfg({name: value + 1.0 for name, value in configuration.items()})
+    model.get_transform(model.base_link)
+    model.update_cfg(configuration)
 
 
 def is_ros_module(name: str) -> bool:

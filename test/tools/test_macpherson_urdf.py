@@ -27,6 +27,7 @@ from pathlib import Path
 import subprocess
 import sys
 
+from helpers import set_configuration
 from iscm_ros.interface import MACPHERSON_JOINT_NAMES
 from iscm_ros.parameters.macpherson_node import build_config
 from iscm_ros.suspension import (HARDPOINT_NAMES, Hardpoints, load_corner_file,
@@ -86,7 +87,7 @@ def _frame(model, link, root='base_link'):
 
 
 def _gap(model, names, position, root='base_link'):
-    model.update_cfg(dict(zip(names, position)))
+    set_configuration(model, dict(zip(names, position)))
     return float(np.linalg.norm(_frame(model, BALL_JOINT_FROM_ARM, root)
                                 - _frame(model, BALL_JOINT_FROM_STRUT, root)))
 
@@ -158,7 +159,7 @@ def test_right_corner_is_the_mirror_image(tmp_path):
     assert np.allclose(_joints(left, angles), _joints(right, angles), atol=1e-12)
     for position in _joints(left, angles):
         for model in (left_model, right_model):
-            model.update_cfg(dict(zip(MACPHERSON_JOINT_NAMES, position)))
+            set_configuration(model, dict(zip(MACPHERSON_JOINT_NAMES, position)))
         for link in (BALL_JOINT_FROM_STRUT, KNUCKLE, WHEEL):
             one, other = _frame(left_model, link), _frame(right_model, link)
             assert np.allclose(one, other * [1.0, -1.0, 1.0], atol=1e-12), link

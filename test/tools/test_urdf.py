@@ -25,6 +25,7 @@ from pathlib import Path
 import subprocess
 import sys
 
+from helpers import set_configuration
 from iscm_ros.kinematics import Geometry, solve_state
 from iscm_ros.tools.urdf import build_urdf, coupler_limits, COUPLER_TIP, CRANK_TIP, main
 import numpy as np
@@ -54,7 +55,7 @@ def _load(text, tmp_path, name='iscm.urdf'):
 
 
 def _tips(model, configuration, root='base_link'):
-    model.update_cfg(configuration)
+    set_configuration(model, configuration)
     crank_tip = model.get_transform(CRANK_TIP, root)[:3, 3]
     coupler_tip = model.get_transform(COUPLER_TIP, root)[:3, 3]
     return crank_tip, coupler_tip
@@ -84,8 +85,9 @@ def test_loop_closes_in_forward_kinematics(geometry, tmp_path):
 def test_block_frame_points_along_the_coupler(geometry, tmp_path):
     model = _load(build_urdf(geometry), tmp_path)
     state = solve_state(geometry, 0.9)
-    model.update_cfg({'crank_joint': state.crank_angle, 'slider_joint': state.slider_angle,
-                      'coupler_joint': state.coupler_length})
+    set_configuration(model, {'crank_joint': state.crank_angle,
+                              'slider_joint': state.slider_angle,
+                              'coupler_joint': state.coupler_length})
     block = model.get_transform('slider_block', 'base_link')
     tip = model.get_transform(COUPLER_TIP, 'base_link')[:3, 3]
     theta4 = state.slider_angle
