@@ -24,7 +24,7 @@ import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 PURE = ('iscm_ros/interface.py', 'iscm_ros/kinematics', 'iscm_ros/suspension', 'iscm_ros/drives',
-        'iscm_ros/parameters')
+        'iscm_ros/parameters', 'iscm_ros/ride')
 
 
 def _pure_modules() -> list[Path]:
