@@ -47,10 +47,9 @@ setup(
     package_data={package_name: ['py.typed', 'tools/bench/floor.c']},
     data_files=data_files,
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
-    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml'],
+    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml', 'scipy'],
     extras_require={
-        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'scipy',
-                 'yourdfpy'],
+        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',
@@ -76,6 +75,7 @@ setup(
             'macpherson-urdf = iscm_ros.tools.macpherson_urdf:main',
             'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
             'iscm-replay = iscm_ros.tools.replay:main',
+            'iscm-ride = iscm_ros.tools.ride:main',
         ],
     },
 )

@@ -1,0 +1,195 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+iscm-ride: the MacPherson quarter car over a road -- static, modes, history, metrics.
+
+Usage::
+
+    iscm-ride --params-file FILE [--duration S] [--rate HZ] [--csv PATH] [--json]
+              [--plot PNG] [--frequency-response PNG]
+
+Reads the ROS 2 parameter file of ``macpherson_node`` (the corner's ``hardpoints.*``,
+``travel.*`` and the ride's ``quarter_car.*``, ``spring.*``, ``damper.*``, ``tyre.*``,
+``road.*``; docs/ride.md), starts at rest in the static equilibrium and integrates
+:mod:`iscm_ros.ride` for ``--duration`` seconds, sampling at t = k / rate.  ``--csv``:
+one row per sample (header :data:`CSV_HEADER`, SI), written to a temporary file and
+renamed, so a failed run leaves none.  ``--plot``: the history (road, heave, travel,
+forces); ``--frequency-response``: body-acceleration and tyre-load transmissibility.
+Prints a summary, as JSON with ``--json``.  Bad input exits with status 2 and one
+``iscm-ride: error: ...`` line; a run that leaves the travel range (or a missing
+Matplotlib) with 1, naming the time and the travel.  ROS-free.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from typing import Any, Optional, Sequence
+
+from iscm_ros.interface import MACPHERSON_NODE_NAME
+from iscm_ros.parameters import ConfigError, load_parameter_file
+from iscm_ros.ride import (build_ride_parameters, build_road, check_covers, HISTORY_FIELDS,
+                           QuarterCar, RideError, RideHistory, simulate, static_equilibrium,
+                           unknown_ride_parameters)
+from iscm_ros.ride.linear import linear_modes, ride_rate, wheel_rate
+from iscm_ros.ride.metrics import ride_metrics
+from iscm_ros.suspension import (build_corner_config, SuspensionError,
+                                 unknown_corner_parameters)
+from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
+                                write_csv_rows, write_output)
+
+PROG = 'iscm-ride'
+CSV_HEADER = ','.join(HISTORY_FIELDS)
+DEFAULT_DURATION = 5.0
+DEFAULT_RATE = 1000.0
+MAX_DURATION = 3600.0
+MAX_RATE = 1.0e5
+MAX_SAMPLES = 10_000_000
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the argument parser of ``iscm-ride``; its errors raise UsageError."""
+    parser = OneLineParser(prog=PROG, description='Ride of a MacPherson quarter car on the '
+                           'exact corner kinematics: static, modes, time history, metrics.')
+    parser.add_argument('--params-file', metavar='FILE', required=True,
+                        help='ROS 2 parameter YAML of macpherson_node with the ride sections, '
+                             'e.g. config/quarter_car.yaml')
+    parser.add_argument('--duration', type=float, default=DEFAULT_DURATION, metavar='S',
+                        help=f'simulated time [s] (default: {DEFAULT_DURATION})')
+    parser.add_argument('--rate', type=float, default=DEFAULT_RATE, metavar='HZ',
+                        help=f'output samples per second [Hz] (default: {DEFAULT_RATE})')
+    parser.add_argument('--csv', metavar='PATH', help='write the time history (SI)')
+    parser.add_argument('--json', action='store_true', help='print the summary as JSON (SI)')
+    parser.add_argument('--plot', metavar='PNG', help='draw the time history')
+    parser.add_argument('--frequency-response', metavar='PNG',
+                        help='draw body-acceleration and tyre-load transmissibility')
+    return parser
+
+
+def load_quarter_car(path: str) -> tuple[QuarterCar, Any, list[str]]:
+    """Read the corner and ride parameters of ``path``: the model, its road, warnings."""
+    try:
+        values = load_parameter_file(path, node_name=MACPHERSON_NODE_NAME)
+        corner = build_corner_config(values).corner
+        ride = build_ride_parameters(values)
+        road = build_road(ride.road)
+    except (ConfigError, SuspensionError) as error:
+        raise UsageError(str(error)) from None
+    warnings = unknown_corner_parameters(values) + unknown_ride_parameters(values)
+    return QuarterCar(corner, ride.quarter_car), road, warnings
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Refuse a duration or rate outside their rules."""
+    if not (math.isfinite(args.duration) and 0.0 < args.duration <= MAX_DURATION):
+        raise UsageError(f'--duration = {args.duration!r} s: must be > 0 and <= '
+                         f'{MAX_DURATION!r}')
+    if not (math.isfinite(args.rate) and 0.0 < args.rate <= MAX_RATE):
+        raise UsageError(f'--rate = {args.rate!r} Hz: must be > 0 and <= {MAX_RATE!r}')
+    if args.duration * args.rate > MAX_SAMPLES:
+        raise UsageError(f'--duration = {args.duration!r} s at --rate = {args.rate!r} Hz: '
+                         f'more than {MAX_SAMPLES} samples')
+
+
+def build_summary(model: QuarterCar, history: RideHistory) -> dict[str, Any]:
+    """The JSON summary: static, modes, wheel_rate, ride_rate, metrics (SI)."""
+    rest = static_equilibrium(model)
+    metrics = ride_metrics(history, model)
+    return {
+        'static': {'body_heave': rest.body_heave, 'wheel_travel': rest.wheel_travel,
+                   'strut_length': rest.strut_length, 'spring_force': rest.spring_force,
+                   'tyre_force': rest.tyre_force},
+        'modes': [{'frequency': float(mode.frequency),
+                   'damping_ratio': float(mode.damping_ratio)} for mode in linear_modes(model)],
+        'wheel_rate': wheel_rate(model, rest),
+        'ride_rate': ride_rate(model, rest),
+        'metrics': {key: float(value) for key, value in metrics._asdict().items()},
+    }
+
+
+def format_summary(summary: dict[str, Any], duration: float, rate: float) -> str:
+    """Render :func:`build_summary` as text (SI)."""
+    rest, metrics = summary['static'], summary['metrics']
+    lines = [f'{PROG}: {duration:g} s at {rate:g} Hz',
+             'static: ' + ', '.join(f'{key} = {value:.6g}' for key, value in rest.items())]
+    lines += [f"mode {index + 1}: {mode['frequency']:.4f} Hz, damping ratio "
+              f"{mode['damping_ratio']:.4f}" for index, mode in enumerate(summary['modes'])]
+    lines.append(f"wheel_rate = {summary['wheel_rate']:.6g} N/m, ride_rate = "
+                 f"{summary['ride_rate']:.6g} N/m")
+    lines += [f'{key} = {value:.6g}' for key, value in metrics.items()]
+    return '\n'.join(lines)
+
+
+def write_csv_atomic(path: str, history: RideHistory) -> None:
+    """Write the history to a temporary file next to ``path``, then rename it onto it."""
+    directory = os.path.dirname(os.path.abspath(path))
+    handle, temporary = tempfile.mkstemp(prefix='.iscm-ride-', suffix='.csv', dir=directory)
+    os.close(handle)
+    try:
+        write_csv_rows(temporary, CSV_HEADER, list(history))
+        os.replace(temporary, path)
+    except BaseException:
+        os.unlink(temporary)
+        raise
+
+
+def _figures() -> Any:
+    try:
+        from iscm_ros.tools import ride_figures
+    except ImportError as error:
+        raise ToolFailure(f'--plot needs matplotlib ({error})') from None
+    return ride_figures
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run a parsed ``iscm-ride`` command line; raise UsageError/ToolFailure."""
+    check_options(args)
+    model, road, warnings = load_quarter_car(args.params_file)
+    for warning in warnings:
+        print(f'warning: {warning}', file=sys.stderr)
+    try:
+        check_covers(road, args.duration)
+    except RideError as error:
+        raise UsageError(str(error)) from None
+    try:
+        history = simulate(model, road, args.duration, args.rate)
+    except RideError as error:
+        raise ToolFailure(str(error)) from None
+    summary = build_summary(model, history)
+    if args.csv:
+        write_output(lambda: write_csv_atomic(args.csv, history), args.csv)
+    if args.plot:
+        figures = _figures()
+        write_output(lambda: figures.plot_history(args.plot, history, model), args.plot)
+    if args.frequency_response:
+        figures = _figures()
+        write_output(lambda: figures.plot_frequency_response(args.frequency_response, model),
+                     args.frequency_response)
+    print(json.dumps(summary, indent=2) if args.json else
+          format_summary(summary, args.duration, args.rate))
+    return EXIT_OK
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``iscm-ride``: 0 ok, 2 bad input, 1 runtime failure."""
+    return run_command(PROG, build_parser(), run, argv)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
