@@ -203,8 +203,11 @@ class HermiteRoad(Road):
         self.slopes = np.asarray(slopes, dtype=np.float64)
         self.speed, self.period = speed, period
         step = np.diff(self.knots)
-        self._uniform = bool(np.allclose(step, step[0], rtol=1e-12, atol=0.0))
+        # a uniform grid is located by a division (knots from arange * step vary by ulps)
+        self._uniform = bool(np.allclose(step, step[0], rtol=1e-9, atol=0.0))
         self._step = float(step[0])
+        self._inverse_step = 1.0 / self._step
+        self._last = self.knots.size - 2
         self._knots, self._values = self.knots.tolist(), self.values.tolist()
         self._slopes = self.slopes.tolist()
 
@@ -219,10 +222,10 @@ class HermiteRoad(Road):
             if x < 0.0:
                 x += self.period
         if self._uniform:
-            index = int((x - self._knots[0]) / self._step)
+            index = int((x - self._knots[0]) * self._inverse_step)
         else:
             index = bisect.bisect_right(self._knots, x) - 1
-        index = min(max(index, 0), len(self._knots) - 2)
+        index = min(max(index, 0), self._last)
         start = self._knots[index]
         width = self._knots[index + 1] - start
         return index, (x - start) / width, width

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Time integration of the quarter car with :func:`scipy.integrate.solve_ivp`.
+Time integration of the quarter car with scipy's solvers (LSODA by default).
 
 State y = (h, theta, h', theta') and a contact flag.  In contact the tyre force is the
 unclipped F_t0 + k_t (r - dz_P) + c_t (r' - z_P') (a smooth right-hand side); off the
@@ -22,9 +22,17 @@ force crossing 0 downwards (lift-off) or, off the road, upwards (landing) -- and
 restarts from the event state with the flag switched, so no step straddles the switch.
 It also stops at the road's breakpoints (a step's jump, a bump's ends) and at the
 travel limits, where the run ends with :class:`~iscm_ros.ride.params.RideError` naming
-the time and the travel.  Outputs at given times come from the solver's dense output
-(``t_eval``).  The damper's bump/rebound switch (dL/dt = 0) is continuous in force and
-is left to the step-size control.  ROS-free.
+the time and the travel.  Outputs at given times come from the solver's dense output.
+The damper's bump/rebound switch (dL/dt = 0) is continuous in force and is left to the
+step-size control.
+
+The solver class (:data:`SOLVERS`) is driven step by step here rather than through
+:func:`scipy.integrate.solve_ivp`: with its event and ``t_eval`` bookkeeping a 10 s ISO
+road cost 1.7x as much CPU (measured, docs/ride.md), for the same steps.  The defaults
+(LSODA, rtol 1e-7, atol 1e-9 m / 1e-8 rad / 1e-7 m/s / 1e-6 rad/s) were chosen by
+measurement against the independent Newton-Euler solution (test/ride): the cheapest
+setting within 1e-6 m and 1e-5 F_t0 over the 10 s ISO road and the lift-off bump
+(RK45 needs rtol 1e-8 and 1.6x the CPU, DOP853 more).  ROS-free.
 """
 
 from __future__ import annotations
@@ -33,21 +41,28 @@ import math
 from typing import Any, NamedTuple, Optional, Sequence
 
 from iscm_ros.ride.dynamics import QuarterCar
+from iscm_ros.ride.fused import right_hand_side, tyre_function
 from iscm_ros.ride.params import RideError
 from iscm_ros.ride.road import ConstantRoad, Road
 from iscm_ros.ride.static import static_equilibrium
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853, LSODA, RK23, RK45
+from scipy.optimize import brentq
 
 Array = NDArray[np.float64]
 #: Default relative tolerance of the solver, and absolute ones per state component
 #: (h [m], theta [rad], h' [m/s], theta' [rad/s]).
-DEFAULT_RTOL = 1.0e-6
-DEFAULT_ATOL = (1.0e-8, 1.0e-7, 1.0e-6, 1.0e-5)
-DEFAULT_METHOD = 'RK45'
+DEFAULT_RTOL = 1.0e-7
+DEFAULT_ATOL = (1.0e-9, 1.0e-8, 1.0e-7, 1.0e-6)
+DEFAULT_METHOD = 'LSODA'
 #: |tyre force| below this fraction of F_t0 at a restart keeps the flag it had.
 CONTACT_SLACK = 1.0e-9
+#: scipy solver classes by ``method`` name (explicit ones and LSODA; the problem is not stiff).
+SOLVERS = {'RK23': RK23, 'RK45': RK45, 'DOP853': DOP853, 'LSODA': LSODA}
+#: Absolute time tolerance of a located event [s], and the double's rounding.
+EVENT_XTOL = 1.0e-13
+EPS = 2.220446049250313e-16
 #: CSV columns and :class:`RideHistory` fields, in order.
 HISTORY_FIELDS = ('time', 'road_height', 'body_heave', 'body_velocity', 'body_acceleration',
                   'wheel_travel', 'strut_length', 'strut_velocity', 'strut_force',
@@ -149,10 +164,8 @@ class RideIntegrator:
                 out[:4, filled:filled + count] = result.y
                 out[4, filled:filled + count] = 1.0 if contact else 0.0
                 filled += count
-                if result.status == 1:
-                    t0, y, contact = self._event(result, t0, contact)
-                else:
-                    t0, y = stop, list(result.y_end)
+                t0, y = result.end, result.y_end
+                contact = contact != result.switched
         final = RideState(end, *(float(v) for v in y), contact)
         return final, samples[:filled], out[:, :filled]
 
@@ -166,57 +179,92 @@ class RideIntegrator:
         return tyre > 0.0
 
     def _segment(self, t0: float, stop: float, y: list[float], road: Road, force: float,
-                 contact: bool, sample_times: Array) -> Any:
+                 contact: bool, sample_times: Array) -> Segment:
+        """
+        One solver run from ``t0`` to ``stop`` or to the first event, whichever is first.
+
+        Drives scipy's solver class step by step (solve_ivp's own event and t_eval
+        bookkeeping cost more than the right-hand side here, see docs/ride.md):
+        after each step the unclipped tyre force and the arm angle are checked; a
+        sign change (lift-off in contact, landing off the road) or a travel limit is
+        located on the step's dense output by Brent's method, samples inside the step
+        come from the same dense output.
+        """
         model = self.model
-        accelerations = model.accelerations
-        height, rate = road.height, road.rate
         low, high = model.corner.lower_arm_angle_range
-
-        def rhs(t: float, s: Any) -> list[float]:
-            h, theta, hv, thetav = s
-            ha, thetaa = accelerations(theta, h, hv, thetav, height(t), rate(t), force, contact)
-            return [hv, thetav, ha, thetaa]
-
-        def tyre(t: float, s: Any) -> float:
-            h, theta, hv, thetav = s
-            return model.forces(model.terms(theta), h, hv, thetav, height(t), rate(t),
-                                force).tyre_unclipped
-
-        def bump_limit(t: float, s: Any) -> float:
-            return high - s[1]
-
-        def rebound_limit(t: float, s: Any) -> float:
-            return s[1] - low
-
-        tyre.terminal, tyre.direction = True, (-1.0 if contact else 1.0)
-        bump_limit.terminal = rebound_limit.terminal = True
-        bump_limit.direction = rebound_limit.direction = -1.0
+        rhs = right_hand_side(model, road.height, road.rate, force, contact)
+        tyre = tyre_function(model, road.height, road.rate)
+        sign = 1.0 if contact else -1.0  # in contact: event when F_t < 0; off: when > 0
         self.segments += 1
-        with_end = sample_times if sample_times.size and sample_times[-1] == stop else \
-            np.append(sample_times, stop)
-        result = solve_ivp(rhs, (t0, stop), y, method=self.method, rtol=self.rtol,
-                           atol=self.atol, max_step=self.max_step,
-                           t_eval=with_end, events=(tyre, bump_limit, rebound_limit))
-        if result.status < 0:
-            raise RideError(f'the solver failed after t = {t0!r} s: {result.message}')
-        if result.status == 0:
-            result.y_end = [float(v) for v in result.y[:, -1]]
-            if with_end.size > sample_times.size:
-                result.t, result.y = result.t[:-1], result.y[:, :-1]
-        return result
+        solver = SOLVERS[self.method](rhs, t0, y, stop, rtol=self.rtol, atol=self.atol,
+                                      max_step=self.max_step)
+        times, states = [], []
+        index = 0
+        while solver.status == 'running':
+            message = solver.step()
+            if solver.status == 'failed':
+                raise RideError(f'the solver failed after t = {solver.t!r} s: {message}')
+            t_old, t_new, y_new = solver.t_old, solver.t, solver.y
+            event = None
+            if y_new[1] > high or y_new[1] < low:
+                event = 'bump' if y_new[1] > high else 'rebound'
+            elif sign * tyre(t_new, y_new) < 0.0:
+                event = 'tyre'
+            dense = None
+            if event is not None:
+                dense = solver.dense_output()
+                if event == 'tyre':
+                    def crossing(t: float) -> float:
+                        return tyre(t, dense(t))
+                else:
+                    limit = high if event == 'bump' else low
 
-    def _event(self, result: Any, t0: float, contact: bool) -> tuple[float, list[float], bool]:
-        tyre_times, bump_times, rebound_times = result.t_events
-        if bump_times.size or rebound_times.size:
-            bump = bool(bump_times.size)
-            when = float((bump_times if bump else rebound_times)[0])
-            corner = self.model.corner
-            limit = (f'travel.bump = {corner.travel.bump!r} m' if bump else
-                     f'travel.rebound = {corner.travel.rebound!r} m')
-            raise RideError(f'at t = {when:.6f} s the wheel reaches {limit} (the end of the '
-                            "corner's travel range): the run stops")
-        self.events += 1
-        return float(tyre_times[0]), [float(v) for v in result.y_events[0][0]], not contact
+                    def crossing(t: float) -> float:
+                        return float(dense(t)[1]) - limit
+                t_new = t_old if crossing(t_old) * crossing(t_new) > 0.0 else float(
+                    brentq(crossing, t_old, t_new, xtol=EVENT_XTOL, rtol=4.0 * EPS))
+                if event != 'tyre':
+                    self._travel_error(event, t_new)
+            last = index
+            while last < sample_times.size and sample_times[last] <= t_new:
+                last += 1
+            if last > index:
+                dense = dense or solver.dense_output()
+                inside = sample_times[index:last]
+                times.append(inside)
+                states.append(np.asarray(dense(inside)).reshape(4, -1))
+                index = last
+            if event is not None:
+                end_state = [float(v) for v in dense(t_new)]
+                self.events += 1
+                return Segment(_join(times), _join_states(states), t_new, end_state, True)
+        return Segment(_join(times), _join_states(states), stop,
+                       [float(v) for v in solver.y], False)
+
+    def _travel_error(self, event: str, when: float) -> None:
+        corner = self.model.corner
+        limit = (f'travel.bump = {corner.travel.bump!r} m' if event == 'bump' else
+                 f'travel.rebound = {corner.travel.rebound!r} m')
+        raise RideError(f'at t = {when:.6f} s the wheel reaches {limit} (the end of the '
+                        "corner's travel range): the run stops")
+
+
+class Segment(NamedTuple):
+    """One solver run: its samples, where it ended and whether at a tyre event."""
+
+    t: Array
+    y: Array
+    end: float
+    y_end: list[float]
+    switched: bool
+
+
+def _join(parts: list[Array]) -> Array:
+    return np.concatenate(parts) if parts else np.empty(0)
+
+
+def _join_states(parts: list[Array]) -> Array:
+    return np.hstack(parts) if parts else np.empty((4, 0))
 
 
 def history(model: QuarterCar, road: Road, times: Array, states: Array,
