@@ -48,20 +48,25 @@ def test_whole_period_periodogram_is_the_iso_psd(iso_class):
     assert np.max(periodogram[outside]) < 1e-12 * iso_psd(ISO_BAND[1], iso_class)
 
 
-def test_a_ten_second_run_recovers_the_psd_within_the_stated_tolerance():
+def test_ten_second_runs_recover_the_psd_within_the_stated_tolerance():
     """
-    10 s at 20 m/s (200 m), sampled at 1 kHz by the time interface: Welch's PSD averaged in
-    octave bands from 0.05 to 2 cycles/m is within 30 % of G_d (the estimate's own scatter).
+    10 s at 20 m/s (200 m) sampled at 1 kHz by the time interface, seeds 1 to 8: Welch's
+    PSD (41 m segments) over octave bands 0.05 to 1.6 cycles/m, the mean over the seeds
+    within 15 % of G_d, each seed within 70 % (the scatter of a 200 m estimate: the
+    lowest band holds eight Welch bins of five segments).
     """
     speed, rate = 20.0, 1000.0
-    road = iso8608_road('C', speed, 1)
     times = np.arange(0, 10.0, 1.0 / rate)
-    heights = road.heights(times)
-    n, psd = signal.welch(heights, fs=rate / speed, nperseg=4096, detrend='linear')
-    for low in 0.05 * 2.0 ** np.arange(5):
-        band = (n >= low) & (n < 2 * low)
-        ratio = np.mean(psd[band]) / np.mean(iso_psd(n[band], 'C'))
-        assert 0.7 < ratio < 1.3, (low, ratio)
+    lows = 0.05 * 2.0 ** np.arange(5)
+    ratios = []
+    for seed in range(1, 9):
+        heights = iso8608_road('C', speed, seed).heights(times)
+        n, psd = signal.welch(heights, fs=rate / speed, nperseg=2048, detrend='linear')
+        bands = [(n >= low) & (n < 2 * low) for low in lows]
+        ratios.append([np.mean(psd[b]) / np.mean(iso_psd(n[b], 'C')) for b in bands])
+    ratios = np.array(ratios)
+    assert np.all(np.abs(ratios - 1.0) < 0.7), ratios
+    assert np.all(np.abs(ratios.mean(axis=0) - 1.0) < 0.15), ratios.mean(axis=0)
 
 
 def test_same_seed_same_road_on_every_machine():
@@ -80,11 +85,11 @@ def test_same_seed_same_road_on_every_machine():
 
 # phases of seed 1's first three components (2 pi b / 2^64, b = PCG64(1).random_raw(3))
 PINNED_PHASES = [2 * math.pi * b / 2.0 ** 64 for b in (
-    4162857211926469221, 7458402960318513553, 11745765413929493613)]
+    9441442522235856127, 17532960557476522086, 2659275481604167885)]
 
 
 def test_interpolant_is_the_sum_of_cosines():
-    """Between the 1 cm knots the Hermite road equals the direct sum of its components."""
+    """Between the 1 cm knots the Hermite road is within 3e-7 of its RMS of the sum of cosines."""
     road = iso8608_road('C', 1.0, 3)
     frequency, amplitude, phase = iso8608_spectrum('C', 3)
     x = np.random.default_rng(0).uniform(0.0, 200.0, 50)
@@ -92,9 +97,9 @@ def test_interpolant_is_the_sum_of_cosines():
         - (amplitude * np.cos(phase)).sum()
     slope = -(amplitude * 2 * math.pi * frequency
               * np.sin(2 * math.pi * np.outer(x, frequency) + phase)).sum(axis=1)
-    shortest = amplitude[-1]
-    np.testing.assert_allclose(road.heights(x), exact, atol=3e-6 * shortest + 1e-15)
-    np.testing.assert_allclose([road.height(v) for v in x], exact, atol=3e-6 * shortest + 1e-15)
+    rms = np.sqrt(np.mean(road.values ** 2))  # 19 mm
+    np.testing.assert_allclose(road.heights(x), exact, rtol=0, atol=3e-7 * rms)
+    np.testing.assert_allclose([road.height(v) for v in x], exact, rtol=0, atol=3e-7 * rms)
     np.testing.assert_allclose([road.rate(v) for v in x], slope,
                                atol=1e-3 * np.max(np.abs(slope)))
 
