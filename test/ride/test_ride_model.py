@@ -402,3 +402,25 @@ def test_csv_road_by_time_and_by_distance(tmp_path):
     bad.write_text('time,height\n0.0,0.0\n0.0,0.01\n')
     with pytest.raises(RideError, match='the time column must increase strictly'):
         build_road(build_ride_parameters({'road.profile': 'csv', 'road.file': str(bad)}).road)
+
+
+def test_fused_right_hand_side_is_the_split_equations():
+    """The integrator's inlined f(t, y) and tyre event equal accelerations()/forces()."""
+    from iscm_ros.ride.fused import right_hand_side, tyre_function
+    model = QuarterCar(CORNER, replace(PARAMETERS, tyre_damping=300.0, spring_free_length=0.6))
+    road = BumpRoad(0.05, 0.5, 10.0, 0.0)
+    rng = np.random.default_rng(1)
+    low, high = CORNER.lower_arm_angle_range
+    tyre = tyre_function(model, road.height, road.rate)
+    for contact in (True, False):
+        f = right_hand_side(model, road.height, road.rate, 123.0, contact)
+        for _ in range(100):
+            t = rng.uniform(0.0, 0.05)
+            y = [rng.uniform(-0.05, 0.05), rng.uniform(low, high), rng.uniform(-1, 1),
+                 rng.uniform(-5, 5)]
+            split = model.accelerations(y[1], y[0], y[2], y[3], road.height(t), road.rate(t),
+                                        123.0, contact)
+            assert f(t, y)[2:] == pytest.approx(list(split), rel=1e-12, abs=1e-9)
+            forces = model.forces(model.terms(y[1]), y[0], y[2], y[3], road.height(t),
+                                  road.rate(t))
+            assert tyre(t, y) == pytest.approx(forces.tyre_unclipped, rel=1e-12, abs=1e-8)
