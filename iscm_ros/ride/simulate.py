@@ -27,8 +27,9 @@ The damper's bump/rebound switch (dL/dt = 0) is continuous in force and is left 
 step-size control.
 
 The solver class (:data:`SOLVERS`) is driven step by step here rather than through
-:func:`scipy.integrate.solve_ivp`: with its event and ``t_eval`` bookkeeping a 10 s ISO
-road cost 1.7x as much CPU (measured, docs/ride.md), for the same steps.  The defaults
+:func:`scipy.integrate.solve_ivp`: its per-step event and ``t_eval`` bookkeeping is
+Python, and dropping it saved 20 % of the CPU for RK45 and 7 % for LSODA on a 10 s ISO
+road (measured, docs/ride.md), for the same steps.  The defaults
 (LSODA, rtol 1e-7, atol 1e-9 m / 1e-8 rad / 1e-7 m/s / 1e-6 rad/s) were chosen by
 measurement against the independent Newton-Euler solution (test/ride): the cheapest
 setting within 1e-6 m and 1e-5 F_t0 over the 10 s ISO road and the lift-off bump
@@ -183,8 +184,8 @@ class RideIntegrator:
         """
         One solver run from ``t0`` to ``stop`` or to the first event, whichever is first.
 
-        Drives scipy's solver class step by step (solve_ivp's own event and t_eval
-        bookkeeping cost more than the right-hand side here, see docs/ride.md):
+        Drives scipy's solver class step by step (cheaper than solve_ivp's own event
+        and t_eval bookkeeping, see docs/ride.md):
         after each step the unclipped tyre force and the arm angle are checked; a
         sign change (lift-off in contact, landing off the road) or a travel limit is
         located on the step's dense output by Brent's method, samples inside the step
