@@ -37,7 +37,8 @@ A whole run (what ``iscm-ride`` does)::
 Stepping in real time (a node at a fixed step with a sampled road height and an
 external strut force, positive extending, held over each step)::
 
-    integrator = RideIntegrator(model)               # rtol/atol/method keywords
+    integrator = RideIntegrator(model)               # rtol/atol/method/max_step keywords;
+                                                     # default LSODA, rtol 1e-7 (docs/ride.md)
     state = initial_state(model, road_or_ConstantRoad(r0))   # RideState at rest
     state = integrator.step(state, dt, road_height, road_rate=0.0, force=0.0)
     # or, with any Road and samples inside the interval:

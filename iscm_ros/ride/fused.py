@@ -13,16 +13,17 @@
 # limitations under the License.
 
 """
-The integrator's right-hand side in one function: the same arithmetic as
-:meth:`QuarterCar.accelerations <iscm_ros.ride.dynamics.QuarterCar.accelerations>`.
+The integrator's right-hand side in one function.
 
+The same arithmetic as
+:meth:`QuarterCar.accelerations <iscm_ros.ride.dynamics.QuarterCar.accelerations>`:
 :func:`right_hand_side` returns ``f(t, y) -> [h', theta', h'', theta'']`` with every
 constant bound to a local name and the corner terms, inertia terms and forces inlined
 (no NamedTuple per call): the solver calls it some 26 000 times for 10 s of ISO road,
-and the split version costs 1.7x as much per call (9 us against 5 us, measured).  Only the terms the equations
-use are formed (the z components of the patch, the wheel and arm centre in full).  The
-tests compare it with :meth:`~iscm_ros.ride.dynamics.QuarterCar.accelerations` to
-rounding.  ROS-free.
+and the split version costs 1.7x as much per call (9 us against 5 us, measured).
+Only the terms the equations use are formed (the z components of the patch, the wheel
+and arm centre in full).  The tests compare it with
+:meth:`~iscm_ros.ride.dynamics.QuarterCar.accelerations` to rounding.  ROS-free.
 """
 
 from __future__ import annotations

@@ -70,7 +70,7 @@ class Linearisation(NamedTuple):
 
 
 def mean_damper_model(model: QuarterCar) -> QuarterCar:
-    """The same quarter car with both damper coefficients at their mean."""
+    """Return the same quarter car with both damper coefficients at their mean."""
     p = model.parameters
     mean = 0.5 * (p.damper_bump + p.damper_rebound)
     return QuarterCar(model.corner, replace(p, damper_bump=mean, damper_rebound=mean,

@@ -33,7 +33,8 @@ its rate jumps: the integrator restarts there).  ROS-free.
   in ascending n.  It is evaluated exactly at x_j = j X / N by an inverse real FFT (N =
   :data:`ISO_SAMPLES`, a 1 cm grid), height and slope, and between the samples by the
   cubic Hermite interpolant of both (within 2.3e-9 m of the sum of cosines for class
-  C, 1.2e-7 of its RMS height, measured in test/ride/test_ride_road.py).  The road repeats after X = 1310.72 m (65 s at 20 m/s).
+  C, 1.2e-7 of its RMS height, measured in test/ride/test_ride_road.py).  The road
+  repeats after X = 1310.72 m (65 s at 20 m/s).
 * ``csv``: a file with the header ``time,height`` [s, m] or ``distance,height`` [m, m]
   (distance at ``road.speed``); the first column strictly increasing from <= 0,
   interpolated by a not-a-knot cubic spline (scipy) whose values and slopes are held

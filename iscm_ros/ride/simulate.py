@@ -39,7 +39,7 @@ setting within 1e-6 m and 1e-5 F_t0 over the 10 s ISO road and the lift-off bump
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple, Optional, Sequence
+from typing import NamedTuple, Optional, Sequence
 
 from iscm_ros.ride.dynamics import QuarterCar
 from iscm_ros.ride.fused import right_hand_side, tyre_function
@@ -48,7 +48,7 @@ from iscm_ros.ride.road import ConstantRoad, Road
 from iscm_ros.ride.static import static_equilibrium
 import numpy as np
 from numpy.typing import NDArray
-from scipy.integrate import DOP853, LSODA, RK23, RK45
+from scipy.integrate import BDF, DOP853, LSODA, Radau, RK23, RK45
 from scipy.optimize import brentq
 
 Array = NDArray[np.float64]
@@ -60,7 +60,8 @@ DEFAULT_METHOD = 'LSODA'
 #: |tyre force| below this fraction of F_t0 at a restart keeps the flag it had.
 CONTACT_SLACK = 1.0e-9
 #: scipy solver classes by ``method`` name (explicit ones and LSODA; the problem is not stiff).
-SOLVERS = {'RK23': RK23, 'RK45': RK45, 'DOP853': DOP853, 'LSODA': LSODA}
+SOLVERS = {'RK23': RK23, 'RK45': RK45, 'DOP853': DOP853, 'LSODA': LSODA, 'Radau': Radau,
+           'BDF': BDF}
 #: Absolute time tolerance of a located event [s], and the double's rounding.
 EVENT_XTOL = 1.0e-13
 EPS = 2.220446049250313e-16
@@ -127,6 +128,8 @@ class RideIntegrator:
     def __init__(self, model: QuarterCar, rtol: float = DEFAULT_RTOL,
                  atol: Sequence[float] = DEFAULT_ATOL, method: str = DEFAULT_METHOD,
                  max_step: float = math.inf) -> None:
+        if method not in SOLVERS:
+            raise RideError(f'method = {method!r}: must be one of {", ".join(SOLVERS)}')
         self.model = model
         self.rtol, self.atol, self.method, self.max_step = rtol, list(atol), method, max_step
         self.segments = 0

@@ -108,7 +108,7 @@ def check_options(args: argparse.Namespace) -> None:
 
 
 def build_summary(model: QuarterCar, history: RideHistory) -> dict[str, Any]:
-    """The JSON summary: static, modes, wheel_rate, ride_rate, metrics (SI)."""
+    """Return the JSON summary: static, modes, wheel_rate, ride_rate, metrics (SI)."""
     rest = static_equilibrium(model)
     metrics = ride_metrics(history, model)
     return {

@@ -88,7 +88,7 @@ class NewtonEulerQuarterCar:
         return ref_acc + alpha * _perp(r) - omega * omega * r
 
     def constraints(self, x):
-        """The five position constraints."""
+        """Return the five position constraints."""
         q = self.pose(x)
         return np.concatenate([q['o_arm'] - q['o_body'], q['a_arm'] - q['a_kn'],
                                [_cross(q['c_body'] - q['s_kn'], q['e'])]])
@@ -142,7 +142,7 @@ class NewtonEulerQuarterCar:
         return length, rate, self.p.spring_rate * (self.free_length - length), -damping * rate
 
     def tyre(self, x, v, road_height, road_rate):
-        """The tyre force if it could pull, F_t0 + k_t (r - dz_P) + c_t (r' - z_P')."""
+        """Return the tyre force if it could pull, F_t0 + k_t (r - dz_P) + c_t (r' - z_P')."""
         q, vel = self.pose(x), self._velocities(x, v)
         return (self.tyre0 + self.p.tyre_rate * (road_height - (q['p_kn'][1] - self.p0[1]))
                 + self.p.tyre_damping * (road_rate - vel['p_kn'][1]))

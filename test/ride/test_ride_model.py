@@ -13,8 +13,10 @@
 # limitations under the License.
 
 """
-The quarter car's equations, proved: kinematics by finite differences, static equilibrium,
-energy, linear modes, the textbook limit, a mirrored corner and lift-off (iscm_ros.ride).
+The quarter car's equations, proved (iscm_ros.ride).
+
+Kinematics by finite differences, static equilibrium, energy, linear modes, the textbook
+limit, a mirrored corner and lift-off.
 
 The comparison with the independent Newton-Euler formulation is in test_ride_reference.py.
 """
@@ -32,8 +34,8 @@ from iscm_ros.ride.road import BumpRoad
 from iscm_ros.ride.static import arm_residual
 from iscm_ros.suspension import MacPhersonCorner
 import numpy as np
-from ride_cases import shipped_corner, TIGHT
 import pytest
+from ride_cases import shipped_corner, TIGHT
 from scipy.linalg import expm
 
 CORNER = shipped_corner()
@@ -42,7 +44,7 @@ MODEL = QuarterCar(CORNER, PARAMETERS)
 
 
 def model_with(**changes):
-    """The shipped quarter car with some parameters changed."""
+    """Return the shipped quarter car with some parameters changed."""
     return QuarterCar(CORNER, replace(PARAMETERS, **changes))
 
 
@@ -291,7 +293,7 @@ def test_mirrored_corner_gives_the_mirrored_history():
 
 
 def lift_off_model_and_road():
-    """The shipped car over a 60 mm bump at 15 m/s: the wheel leaves the road after it."""
+    """Return the shipped car and a 60 mm bump at 15 m/s: the wheel leaves the road after it."""
     return MODEL, BumpRoad(0.06, 0.5, 15.0, 0.05)
 
 

@@ -27,8 +27,8 @@ from iscm_ros.ride import (history, initial_state, QuarterCar, QuarterCarParamet
 from iscm_ros.ride.road import BumpRoad, iso8608_road
 from iscm_ros.suspension import MacPhersonCorner
 import numpy as np
-from ride_cases import shipped_corner, TIGHT
 import pytest
+from ride_cases import shipped_corner, TIGHT
 from ride_reference import NewtonEulerQuarterCar
 
 CORNER = shipped_corner()

@@ -13,15 +13,17 @@
 # limitations under the License.
 
 """
-The ISO 8608 road (its PSD recovered from the generated heights, reproducibility, the
-interpolant) and the ISO 2631-1 W_k weighting against the standard's table.
+The ISO 8608 road and the ISO 2631-1 W_k weighting (iscm_ros.ride.road, .metrics).
+
+The road's PSD recovered from the generated heights, its reproducibility and interpolant;
+W_k against the standard's table.
 """
 
 import math
 
 from iscm_ros.ride.metrics import weight_wk, wk_response
-from iscm_ros.ride.road import (ISO_BAND, ISO_PERIOD, ISO_SAMPLES, iso8608_road,
-                                iso8608_spectrum)
+from iscm_ros.ride.road import (iso8608_road, iso8608_spectrum, ISO_BAND, ISO_PERIOD,
+                                ISO_SAMPLES)
 import numpy as np
 import pytest
 from scipy import signal
@@ -50,9 +52,10 @@ def test_whole_period_periodogram_is_the_iso_psd(iso_class):
 
 def test_ten_second_runs_recover_the_psd_within_the_stated_tolerance():
     """
-    10 s at 20 m/s (200 m) sampled at 1 kHz by the time interface, seeds 1 to 8: Welch's
-    PSD (41 m segments) over octave bands 0.05 to 1.6 cycles/m, the mean over the seeds
-    within 15 % of G_d, each seed within 70 % (the scatter of a 200 m estimate: the
+    Recover G_d from 10 s runs at 20 m/s (200 m) sampled at 1 kHz, seeds 1 to 8.
+
+    Welch's PSD (41 m segments) over octave bands 0.05 to 1.6 cycles/m: the mean over the
+    seeds within 15 % of G_d, each seed within 70 % (the scatter of a 200 m estimate: the
     lowest band holds eight Welch bins of five segments).
     """
     speed, rate = 20.0, 1000.0

@@ -17,6 +17,9 @@
 from iscm_ros.tools.bench.ride import measure_ride, ride_rows
 import pytest
 
+# iscm_ros.tools.bench (the package this section lives in) imports ROS 2 at import time.
+pytestmark = pytest.mark.ros
+
 
 def test_rows_judge_the_target():
     data = {'cpu_s': 0.4, 'wall_s': 0.45, 'real_time_factor': 25.0, 'method': 'LSODA',

@@ -42,7 +42,7 @@ HEADER = ('time,road_height,body_heave,body_velocity,body_acceleration,wheel_tra
 
 
 def command():
-    """The iscm-ride executable next to this interpreter (the venv's), else on PATH."""
+    """Return the iscm-ride executable next to this interpreter (the venv's), else on PATH."""
     script = os.path.join(os.path.dirname(sys.executable), 'iscm-ride')
     found = script if os.path.exists(script) else shutil.which('iscm-ride')
     assert found, 'iscm-ride is not installed (pip install . or colcon build)'
@@ -154,4 +154,4 @@ def test_csv_road_longer_run_than_the_file_is_refused(tmp_path):
     config = bad_file(tmp_path, 'profile: flat', f'profile: csv\n      file: {road}')
     status, _, err = ride('--params-file', config, '--duration', '2.0')
     assert status == 2
-    assert err.startswith("iscm-ride: error: --duration = 2.0 s: the road ends at t = 1.0 s")
+    assert err.startswith('iscm-ride: error: --duration = 2.0 s: the road ends at t = 1.0 s')

@@ -92,7 +92,7 @@ def ride_rows(data: dict[str, Any]) -> list[Row]:
 
 
 def ride_errors(data: dict[str, Any]) -> list[str]:
-    """The section has no runs that can fail to be measured."""
+    """Return no errors: the section has no runs that can fail to be measured."""
     return []
 
 
