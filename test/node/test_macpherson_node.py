@@ -318,13 +318,15 @@ def test_runtime_frequency_change_keeps_the_travel_continuous(domain, tmp_path):
         assert step <= 2.0 * math.pi * faster * AMPLITUDE * dt * (1.0 + 1e-9) + 1e-12
 
 
-def test_readme_lists_every_parameter_and_topic():
-    text = open(os.path.join(REPO, 'README.md'), encoding='utf-8').read()
-    section = text.split('## MacPherson strut corner', 1)[1].split('\n## ', 1)[0]
+def test_docs_list_every_parameter_and_readme_every_topic():
+    text = open(os.path.join(REPO, 'docs', 'parameters.md'), encoding='utf-8').read()
+    section = text.split('\n## macpherson_node', 1)[1].split('\n## ', 1)[0]
     for name, spec in SPECS.items():
         default = spec.default
         shown = ('[' + ', '.join(map(str, default)) + ']' if isinstance(default, list)
                  else str(default).lower() if isinstance(default, bool) else str(default))
         assert f'| `{name}` | ' in section and f'| `{shown}` |' in section, name
+    text = open(os.path.join(REPO, 'README.md'), encoding='utf-8').read()
+    section = text.split('### `macpherson_node`', 1)[1].split('\n## ', 1)[0]
     for topic in ('joint_states',) + MACPHERSON_FLOAT_TOPICS + ('mechanism_markers',):
         assert f'| `{topic}` | ' in section, topic

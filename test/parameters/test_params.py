@@ -619,9 +619,9 @@ def test_qos_overrides_in_a_parameter_file(tmp_path):
     assert build_config(values) == build_config({'publish_rate': 50.0})
 
 
-def test_readme_lists_every_parameter():
-    text = (REPO_ROOT / 'README.md').read_text(encoding='utf-8')
-    section = text.split('\n## Parameters', 1)[1].split('\n## ', 1)[0]
+def test_docs_list_every_parameter():
+    text = (REPO_ROOT / 'docs' / 'parameters.md').read_text(encoding='utf-8')
+    section = text.split('\n## iscm_node', 1)[1].split('\n## ', 1)[0]
     for spec in PARAMETERS:
         assert f'| `{spec.name}` | ' in section, spec.name
     assert '| `qos_overrides.' in section
