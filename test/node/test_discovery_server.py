@@ -126,7 +126,7 @@ def test_node_and_subscriber_discover_each_other_through_the_server_only():
         # the same domain, does not see the node, so what arrives below comes through the
         # server.  (A LOCALHOST-range
         # subscriber would: its static peer 127.0.0.1 reaches the client's unicast
-        # locators; see the README, "Across machines".)
+        # locators; see docs/deployment.md, "Discovery server".)
         via_multicast = _received(domain, topic, 1, 3.0,
                                   {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'})
         via_server = _received(domain, topic, 50, 15.0, _client_environment(port))
