@@ -39,7 +39,7 @@ setting within 1e-6 m and 1e-5 F_t0 over the 10 s ISO road and the lift-off bump
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Optional, Sequence
+from typing import Callable, NamedTuple, Optional, Sequence
 
 from iscm_ros.ride.dynamics import QuarterCar
 from iscm_ros.ride.fused import right_hand_side, tyre_function
@@ -210,25 +210,18 @@ class RideIntegrator:
                 raise RideError(f'the solver failed after t = {solver.t!r} s: {message}')
             t_old, t_new, y_new = solver.t_old, solver.t, solver.y
             event = None
-            if y_new[1] > high or y_new[1] < low:
-                event = 'bump' if y_new[1] > high else 'rebound'
-            elif sign * tyre(t_new, y_new) < 0.0:
-                event = 'tyre'
             dense = None
-            if event is not None:
+            if sign * tyre(t_new, y_new) < 0.0:  # the tyre first: past it the path differs
                 dense = solver.dense_output()
-                if event == 'tyre':
-                    def crossing(t: float) -> float:
-                        return tyre(t, dense(t))
-                else:
-                    limit = high if event == 'bump' else low
-
-                    def crossing(t: float) -> float:
-                        return float(dense(t)[1]) - limit
-                t_new = t_old if crossing(t_old) * crossing(t_new) > 0.0 else float(
-                    brentq(crossing, t_old, t_new, xtol=EVENT_XTOL, rtol=4.0 * EPS))
-                if event != 'tyre':
-                    self._travel_error(event, t_new)
+                t_new = _locate(lambda t: tyre(t, dense(t)), t_old, t_new)
+                y_new = dense(t_new)
+                event = 'tyre'
+            if y_new[1] > high or y_new[1] < low:
+                dense = dense or solver.dense_output()
+                bump = y_new[1] > high
+                limit = high if bump else low
+                self._travel_error('bump' if bump else 'rebound',
+                                   _locate(lambda t: float(dense(t)[1]) - limit, t_old, t_new))
             last = index
             while last < sample_times.size and sample_times[last] <= t_new:
                 last += 1
@@ -261,6 +254,13 @@ class Segment(NamedTuple):
     end: float
     y_end: list[float]
     switched: bool
+
+
+def _locate(crossing: Callable[[float], float], low: float, high: float) -> float:
+    """Return where ``crossing`` changes sign in [low, high] (``low`` if it does not)."""
+    if crossing(low) * crossing(high) > 0.0:
+        return low
+    return float(brentq(crossing, low, high, xtol=EVENT_XTOL, rtol=4.0 * EPS))
 
 
 def _join(parts: list[Array]) -> Array:
