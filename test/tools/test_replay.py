@@ -232,7 +232,7 @@ def test_bad_input_exits_2_with_one_line(args, reason):
 @pytest.mark.ros
 @pytest.mark.slow
 def test_the_replay_drives_macpherson_node_row_for_row():
-    from iscm_ros.tools import replay_demo
+    from iscm_ros.tools.bench import replay_demo
 
     recording = read_recording(SHIPPED)
     outputs = replay_demo.run_demo(CONFIG, SHIPPED, recording.times.size)
@@ -250,7 +250,7 @@ def test_the_replay_drives_macpherson_node_row_for_row():
 
 @pytest.mark.ros
 def test_the_demo_table_and_figure_report_the_outputs_against_the_model(tmp_path):
-    from iscm_ros.tools import replay_demo
+    from iscm_ros.tools.bench import replay_demo
 
     recording = read_recording(SHIPPED)
     states = CORNER.states_at_strut_length(recording.positions)

@@ -15,8 +15,8 @@
 """
 Soak tests: iscm_node's Python heap stays flat at 1 kHz, and the soak would see a leak.
 
-The node runs in its own process, traced by tracemalloc (:mod:`iscm_ros.tools.soak`), with
-a subscriber on all seven topics in this process.  The heap slope is a Theil-Sen estimate
+The node runs in its own process, traced by tracemalloc (:mod:`iscm_ros.tools.bench.soak`),
+with a subscriber on all seven topics in this process.  The heap slope is a Theil-Sen estimate
 over the samples after the warm-up, so a garbage collection or an allocator step does not
 tilt it.  The same measurement, on a node patched (in its own process) to keep one float
 per tick, must see that leak: the flat result is not a test that cannot fail.
@@ -36,10 +36,9 @@ import sys
 from iscm_ros.interface import (FLOAT_TOPICS, JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS,
                                 MACPHERSON_NODE_NAME, NODE_NAME)
 from iscm_ros.node.diagnostics import DEFAULT_CAPACITY
-from iscm_ros.tools import soak
-from iscm_ros.tools.bench import cli
-from iscm_ros.tools.soak import (FLOOD_RATE_HZ, flood_recording, format_report, run_soak,
-                                 TARGETS, theil_sen_slope, traced_node_command)
+from iscm_ros.tools.bench import cli, soak
+from iscm_ros.tools.bench.soak import (FLOOD_RATE_HZ, flood_recording, format_report,
+                                       run_soak, TARGETS, theil_sen_slope, traced_node_command)
 import numpy as np
 import pytest
 
@@ -67,7 +66,7 @@ LEAKY_NODE_CODE = '\n'.join((
     '    kept.append(float(len(kept)))',
     '    tick(self)',
     'iscm_node.IscmNode._tick = leaky_tick',
-    'from iscm_ros.tools.soak import node_with_heap_reports',
+    'from iscm_ros.tools.bench.soak import node_with_heap_reports',
     'raise SystemExit(node_with_heap_reports())',
 ))
 
@@ -117,7 +116,7 @@ def test_the_command_line_runs_the_installed_node_and_reports_rss():
     env['PYTHONPATH'] = os.pathsep.join([REPO] + [p for p in env.get('PYTHONPATH', '')
                                                   .split(os.pathsep) if p])
     completed = subprocess.run(
-        [sys.executable, '-m', 'iscm_ros.tools.soak', '--soak', '3', '--warmup', '1',
+        [sys.executable, '-m', 'iscm_ros.tools.bench.soak', '--soak', '3', '--warmup', '1',
          '--rate', '200', '--rss-only', '--json'],
         cwd=REPO, env=env, capture_output=True, text=True, timeout=60)
     assert completed.returncode == 0, completed.stdout[-2000:] + completed.stderr[-2000:]

@@ -25,12 +25,12 @@ One run measures
    executable, ``--ros-args --params-file config/iscm.yaml -p
    publish_rate:=...``), once per executor and publish rate, each run on its
    own random ``ROS_DOMAIN_ID`` with localhost-only discovery;
-3. the straightforward baseline node of :mod:`iscm_ros.tools.bench_baseline`,
+3. the straightforward baseline node of :mod:`.baseline`,
    measured the same way, so every node figure also reads as a ratio;
 4. the MacPherson corner (:mod:`.suspension`): its scalar and NumPy kinematics against
    the closed form of its ISCM, and macpherson_node (``config/macpherson.yaml``) run like
    iscm_node, on joint_states and its ten Float64 topics, next to the corner baseline
-   (``bench_baseline --corner``: the same job, file and topics, done the straightforward
+   (``baseline --corner``: the same job, file and topics, done the straightforward
    way);
 5. the same nodes under typed subscribers (:mod:`.typed`), the load most users put on
    them, next to the C reference publisher of :mod:`.floor` (iscm_node's seven typed
@@ -39,7 +39,7 @@ One run measures
 6. the drive (:mod:`.drive`): a 1 kHz JointState input on ``drive_joint_states``,
    input-stamp -> output-receipt latency and CPU of iscm_node in ``drive.mode
    joint_state`` against a straightforward subscribe-solve-publish node
-   (``bench_baseline --drive``).
+   (``baseline --drive``).
 
 Sections 5 and 6 run at the first rate of ``--rates``; ``--sections`` picks a subset.
 
@@ -61,14 +61,43 @@ seconds:
 Targets are printed as PASS/FAIL; they never change the exit status unless
 ``--strict`` is given.  Exit status 1 means a measurement could not be made.
 
-One module per concern: :mod:`.files` (what to run, which parameter file),
-:mod:`.kinematics` (timing the maths), :mod:`.cpu` (/proc), :mod:`.recorder` (the DDS
-subscriber), :mod:`.node_run` (one node process measured), :mod:`.suspension` (the
-MacPherson section), :mod:`.typed` and :mod:`.floor` (typed subscribers, the C floor and
-its build), :mod:`.drive` (the drive section and its input feed), :mod:`.sections` (each part of
-the report and its rows: add a :class:`~.sections.Section` to plug in another),
-:mod:`.targets` (figures, ratios, PASS/FAIL), :mod:`.table` (the text table) and
-:mod:`.cli` (options, the run, the exit status).
+``iscm-bench --soak SECONDS`` runs the long-run memory soak instead (:mod:`.soak`).
+
+Why here, inside the installed package, and not in a top-level ``benchmarks/`` as
+python-control has: ``iscm-bench`` is an installed executable users run against their
+installed nodes, and its node runs start the baselines, rclpy's floor and the soak's
+traced node as ``python -m iscm_ros.tools.bench...`` in child processes, which need them
+importable wherever iscm_ros is installed.  python-control's benchmarks are for its
+developers, run from a checkout; these are part of what the package ships.
+
+One module per job:
+
+* :mod:`.cli` -- options, one run over every section, the exit status;
+  :mod:`.arguments` -- the option types (shared with the soak's);
+* :mod:`.section` -- the :class:`~.section.Section` type; :mod:`.sections` -- the list of
+  sections, in the order of the report, and their rows, errors and notes;
+* the sections: :mod:`.kinematics` (timing the maths), :mod:`.node_run` (one node
+  process measured; the node section), :mod:`.suspension` (the MacPherson section),
+  :mod:`.typed` (typed subscribers and the floors), :mod:`.drive` (the drive section and
+  its input feed);
+* what they run: :mod:`.files` (commands, parameter files, the child environment),
+  :mod:`.baseline` (the straightforward nodes measured against), :mod:`.floor` (the C
+  floor and its build), :mod:`.python_floor` (rclpy's floor);
+* how they measure: :mod:`.recorder` (:class:`~.recorder.Recorder`, the one background
+  DDS listener of the bench, the soak, the replay demo and the tests, and
+  :class:`~.recorder.StateStream`, a node's state topics on it), :mod:`.cpu` (/proc);
+* the report: :mod:`.targets` (figures, ratios, PASS/FAIL), :mod:`.table` (the text
+  table);
+* :mod:`.soak` -- the memory soak (its own package: targets, heap reporter, flood, run,
+  result, report, options);
+* :mod:`.replay_demo` -- macpherson_node following the shipped damper recording, measured
+  (the figure of docs; ``python -m iscm_ros.tools.replay_demo`` forwards to it).
+
+Adding a section (say the ride node's) is one small module and one line: write
+``bench/ride.py`` with its ``measure(settings)``, ``rows(data)`` (and ``errors(data)``)
+and ``SECTION = Section('ride', measure, rows, errors)`` at its end, then add
+``ride.SECTION,`` to :data:`.sections.SECTIONS` (and ``ride`` to the import above it).
+``--sections ride``, the table and the JSON follow from the list.
 """
 
 from iscm_ros.interface import STATE_TOPICS

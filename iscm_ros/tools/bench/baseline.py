@@ -22,7 +22,7 @@ every tick, the same seven topics with the same QoS (RELIABLE, depth 10), the sa
 parameter file, so the two nodes differ only in how they are built.  Not for
 production use: no parameter checks of its own, no sim-time or clock-jump handling.
 
-Run it as ``python -m iscm_ros.tools.bench_baseline --ros-args --params-file
+Run it as ``python -m iscm_ros.tools.bench.baseline --ros-args --params-file
 config/iscm.yaml -p publish_rate:=1000.0``.
 
 ``--drive`` (before ``--ros-args``) makes it the straightforward subscribe-solve-publish
@@ -39,7 +39,7 @@ amplitude sin(2 pi f t) (t from the first tick), solves the corner there with
 :meth:`~iscm_ros.suspension.MacPhersonCorner.state_at_wheel_travel` and publishes
 macpherson_node's JointState (joints, positions and velocities by the chain rule of
 :func:`~iscm_ros.node.macpherson_node.corner_sample`) and its ten Float64 topics, with
-the same QoS.  Run it as ``python -m iscm_ros.tools.bench_baseline --corner --ros-args
+the same QoS.  Run it as ``python -m iscm_ros.tools.bench.baseline --corner --ros-args
 --params-file config/macpherson.yaml -p publish_rate:=1000.0``.
 """
 

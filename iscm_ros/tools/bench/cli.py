@@ -22,6 +22,8 @@ import sys
 from typing import Any, Optional
 
 from iscm_ros.interface import EXECUTORS, MAX_PUBLISH_RATE
+from iscm_ros.tools.bench import soak
+from iscm_ros.tools.bench.arguments import positive
 from iscm_ros.tools.bench.cpu import machine_info
 from iscm_ros.tools.bench.files import baseline_command, default_params_file, node_command
 from iscm_ros.tools.bench.sections import errors, evaluate, SECTIONS
@@ -39,13 +41,6 @@ def _rates(text: str) -> list[float]:
     return rates
 
 
-def _positive(text: str) -> float:
-    value = float(text)
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f'{text!r}: must be > 0')
-    return value
-
-
 def _sections(text: str) -> list[str]:
     keys = [part.strip() for part in text.split(',') if part.strip()]
     known = [section.key for section in SECTIONS]
@@ -61,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='iscm-bench', description=package_doc.split('\n\n', 1)[0],
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument('--duration', type=_positive, default=8.0,
+    parser.add_argument('--duration', type=positive, default=8.0,
                         help='seconds measured per node run, warm-up excluded (default 8)')
     parser.add_argument('--warmup', type=float, default=1.0,
                         help='seconds between the first message and the window (default 1)')
@@ -106,7 +101,6 @@ def main(argv: Optional[list[str]] = None) -> int:
     """
     argv = sys.argv[1:] if argv is None else argv
     if any(arg.startswith('--soak') for arg in argv):
-        from iscm_ros.tools import soak
         return soak.main(argv)
     args = build_parser().parse_args(argv)
     report = run(args)

@@ -22,7 +22,7 @@ The bench publishes a JointState on ``drive_joint_states``
 time just before it is published -- and records the node's seven state topics as the
 node sections do (raw subscriptions).  The node publishes once per accepted input,
 stamped with the input's stamp, so the JointState latency (receipt - stamp) is input
-stamp -> output receipt.  Runs: the drive baseline (``bench_baseline --drive``: a
+stamp -> output receipt.  Runs: the drive baseline (``baseline --drive``: a
 straightforward subscribe-solve-publish rclpy node), then iscm_node with
 ``drive.mode:=joint_state`` per executor, then rclpy's floor for it
 (:mod:`.python_floor` ``--relay``: take raw, publish the seven messages with the stamp,
@@ -41,6 +41,7 @@ from typing import Any, Callable
 from iscm_ros.interface import DEFAULT_JOINT_NAMES, DRIVE_TOPIC, STATE_QOS_DEPTH
 from iscm_ros.tools.bench.files import python_floor_command
 from iscm_ros.tools.bench.node_run import measure_node, measure_process
+from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, Row
 
 #: The crank angle the feed sends [rad]: CENTRE + AMPLITUDE sin(2 pi FREQUENCY t).
@@ -159,3 +160,6 @@ def drive_rows(data: dict[str, Any]) -> list[Row]:
 def drive_errors(data: dict[str, Any]) -> list[str]:
     """One line per drive run that could not be measured (or did not follow)."""
     return node_errors(data['nodes'])
+
+
+SECTION = Section('drive', measure_drive, drive_rows, drive_errors)

@@ -26,7 +26,7 @@ from iscm_ros.tools.ros_env import find_node_executable, isolated_environment
 
 #: The directory that holds the iscm_ros package (the source tree, or site-packages).
 SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(iscm_ros.__file__)))
-BASELINE_MODULE = 'iscm_ros.tools.bench_baseline'
+BASELINE_MODULE = 'iscm_ros.tools.bench.baseline'
 #: Run as ``python -m``: no module of the bench package imports it.
 PYTHON_FLOOR_MODULE = 'iscm_ros.tools.bench.python_floor'
 

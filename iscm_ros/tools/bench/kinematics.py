@@ -20,12 +20,14 @@ import math
 import timeit
 from typing import Any, Callable
 
+from iscm_ros.tools.bench.section import Section
+from iscm_ros.tools.bench.targets import kinematics_rows
 import numpy as np
 
 VECTOR_SAMPLES = 1_000_000
 
 
-def _best_time(function: Callable[[], Any], number: int, repeat: int) -> float:
+def best_time(function: Callable[[], Any], number: int, repeat: int) -> float:
     """Return the best seconds per call over ``repeat`` rounds of ``number`` calls."""
     return min(timeit.repeat(function, number=number, repeat=repeat)) / number
 
@@ -43,12 +45,12 @@ def bench_kinematics(geometry: Any = None, crank_velocity: float = 15.0) -> dict
         for angle in angles:
             solve_state(geometry, angle, crank_velocity, 0.0)
 
-    scalar_s = _best_time(scalar, number=10, repeat=5) / len(angles)
+    scalar_s = best_time(scalar, number=10, repeat=5) / len(angles)
 
     samples = np.linspace(0.0, 200.0 * math.pi, VECTOR_SAMPLES)
     solve_states(geometry, samples[:1000], crank_velocity, 0.0)  # first-call costs
-    vector_s = _best_time(lambda: solve_states(geometry, samples, crank_velocity, 0.0),
-                          number=1, repeat=5)
+    vector_s = best_time(lambda: solve_states(geometry, samples, crank_velocity, 0.0),
+                         number=1, repeat=5)
 
     solver = MultibodySolver(geometry)
     step = crank_velocity / 1000.0  # consecutive 1 kHz samples: the warm-start case
@@ -59,10 +61,13 @@ def bench_kinematics(geometry: Any = None, crank_velocity: float = 15.0) -> dict
         position[0] += step
         solver.solve(position[0], crank_velocity, 0.0)
 
-    numerical_s = _best_time(numerical, number=100, repeat=5)
+    numerical_s = best_time(numerical, number=100, repeat=5)
     return {
         'scalar_us': scalar_s * 1e6,
         'vectorised_states_per_s': VECTOR_SAMPLES / vector_s,
         'numerical_us': numerical_s * 1e6,
         'numerical_over_scalar': numerical_s / scalar_s,
     }
+
+
+SECTION = Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows)

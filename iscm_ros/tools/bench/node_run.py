@@ -26,7 +26,9 @@ from typing import Any, Callable, Optional, Sequence
 from iscm_ros.interface import FLOAT_TOPICS, STATE_TOPICS
 from iscm_ros.tools.bench.cpu import machine_busy_seconds, process_cpu_seconds
 from iscm_ros.tools.bench.files import ros_environment
-from iscm_ros.tools.bench.recorder import Recorder
+from iscm_ros.tools.bench.recorder import Recorder, StateStream
+from iscm_ros.tools.bench.section import Section
+from iscm_ros.tools.bench.targets import node_errors, node_rows
 from iscm_ros.tools.ros_env import random_domain_id
 import numpy as np
 
@@ -98,8 +100,10 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     ``input_rate_hz``, what the source sent per second in the window.
     """
     domain = random_domain_id(avoid_domains)
-    recorder = Recorder(domain, float_topics, typed=typed)
+    recorder = Recorder(domain)
+    stream = StateStream(recorder, float_topics, typed=typed)
     source = None if feed is None else feed(recorder.node)
+    recorder.start()
     process = None
     result: dict[str, Any] = {'domain_id': domain, 'command': args,
                               'subscriber': 'typed' if typed else 'raw'}
@@ -107,40 +111,11 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     try:
         process = subprocess.Popen(args, env=ros_environment(domain),
                                    stdout=subprocess.DEVNULL, stderr=log, text=True)
-        deadline = time.monotonic() + start_timeout
-        while min(recorder.counts) == 0:
-            if process.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError('the node published nothing on '
-                                   + ', '.join(t for t, c in zip(recorder.topics,
-                                                                 recorder.counts)
-                                               if c == 0))
-            time.sleep(0.02)
-        recorder.check()
+        wait_for_every_topic(stream, process, start_timeout)
+        stream.check()
         time.sleep(warmup)
-        recorder.restart()
-        sent_start = 0 if source is None else len(source.sent)
-        cpu_start = process_cpu_seconds(process.pid)
-        machine_start = machine_busy_seconds()
-        own_start = time.process_time()
-        start = time.monotonic()
-        time.sleep(duration)
-        cpu_end = process_cpu_seconds(process.pid)
-        machine_end = machine_busy_seconds()
-        own_end = time.process_time()
-        window = time.monotonic() - start
-        joint_states, counts = recorder.stop()
-        sent = 0 if source is None else len(source.sent) - sent_start
-        if process.poll() is not None:
-            raise RuntimeError(f'the node exited during the measurement ({process.returncode})')
-        result.update(summarise(rate, window, joint_states, counts, cpu_end - cpu_start,
-                                recorder.topics))
-        if source is not None:
-            result['matched_fraction'] = sum(stamp in source.sent for _, stamp in
-                                             joint_states) / max(1, len(joint_states))
-            result['input_rate_hz'] = sent / window
-        result['subscriber_cpu_cores'] = (own_end - own_start) / window
-        result['other_load_cores'] = max(0.0, (machine_end - machine_start) - (
-            cpu_end - cpu_start) - (own_end - own_start)) / window
+        stream.restart()
+        result.update(_record_window(process, stream, source, rate, duration))
     except RuntimeError as error:
         result['error'] = str(error)
     finally:
@@ -155,6 +130,19 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     return result
 
 
+def wait_for_every_topic(stream: StateStream, process: subprocess.Popen, timeout: float,
+                         others: Optional[dict[str, subprocess.Popen]] = None) -> None:
+    """Wait until every topic of ``stream`` delivered; raise if ``process`` exits first."""
+    deadline = time.monotonic() + timeout
+    while silent := stream.silent_topics():
+        if process.poll() is not None or time.monotonic() > deadline:
+            raise RuntimeError('the node published nothing on ' + ', '.join(silent))
+        for name, other in (others or {}).items():
+            if other.poll() is not None:
+                raise RuntimeError(f'the {name} exited ({other.returncode})')
+        time.sleep(0.02)
+
+
 def stop_process(process: subprocess.Popen) -> None:
     """Stop ``process`` as Ctrl-C does (SIGINT), killing it after 10 s."""
     if process.poll() is None:
@@ -164,6 +152,33 @@ def stop_process(process: subprocess.Popen) -> None:
     except subprocess.TimeoutExpired:
         process.kill()
         process.wait()
+
+
+def _record_window(process: subprocess.Popen, stream: StateStream, source: Any, rate: float,
+                   duration: float) -> dict[str, Any]:
+    """Record ``duration`` seconds of ``stream`` and the CPU times; the run's figures."""
+    sent_start = 0 if source is None else len(source.sent)
+    cpu_start = process_cpu_seconds(process.pid)
+    machine_start = machine_busy_seconds()
+    own_start = time.process_time()
+    start = time.monotonic()
+    time.sleep(duration)
+    cpu_end = process_cpu_seconds(process.pid)
+    machine_end = machine_busy_seconds()
+    own_end = time.process_time()
+    window = time.monotonic() - start
+    joint_states, counts = stream.stop()
+    if process.poll() is not None:
+        raise RuntimeError(f'the node exited during the measurement ({process.returncode})')
+    result = summarise(rate, window, joint_states, counts, cpu_end - cpu_start, stream.topics)
+    if source is not None:
+        result['matched_fraction'] = sum(stamp in source.sent for _, stamp in
+                                         joint_states) / max(1, len(joint_states))
+        result['input_rate_hz'] = (len(source.sent) - sent_start) / window
+    result['subscriber_cpu_cores'] = (own_end - own_start) / window
+    result['other_load_cores'] = max(0.0, (machine_end - machine_start) - (
+        cpu_end - cpu_start) - (own_end - own_start)) / window
+    return result
 
 
 def measure_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
@@ -181,3 +196,6 @@ def measure_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
             result.update({'node': name, 'rate': rate, 'executor': executor})
             nodes.append(result)
     return nodes
+
+
+SECTION = Section('nodes', measure_nodes, node_rows, node_errors)

@@ -17,7 +17,7 @@ The replay demo, measured: macpherson_node following the shipped damper recordin
 
 Usage (the README's figure and table)::
 
-    python -m iscm_ros.tools.replay_demo --params-file config/macpherson.yaml \
+    python -m iscm_ros.tools.bench.replay_demo --params-file config/macpherson.yaml \
         --recording config/macpherson_damper_bump.csv --plot docs/images/replay_damper.png
 
 macpherson_node (``drive.mode:=joint_state``, ``drive.joint:=strut_joint``) and
@@ -39,7 +39,6 @@ import math
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from typing import Callable, Optional, Sequence
 
@@ -47,6 +46,7 @@ from iscm_ros.interface import JOINT_STATES_TOPIC, MACPHERSON_JOINT_NAMES
 from iscm_ros.suspension import load_corner_file, MacPhersonCorner
 from iscm_ros.tools.bench.files import ros_environment
 from iscm_ros.tools.bench.node_run import stop_process
+from iscm_ros.tools.bench.recorder import Recorder
 from iscm_ros.tools.bench.suspension import macpherson_command
 from iscm_ros.tools.damper_recording import bump_and_rebound, model_strut_lengths
 from iscm_ros.tools.recording import read_recording, Recording
@@ -57,6 +57,8 @@ from numpy.typing import NDArray
 
 STRUT_JOINT = MACPHERSON_JOINT_NAMES[2]
 OUTPUT_TOPICS = ('wheel_travel', 'camber_angle')
+#: Depth of the demo's subscriptions (reliable): every row of the recording kept.
+OUTPUT_DEPTH = 1000
 #: The node follows the strut, as launch/replay.launch.py starts it: losing no row.
 REPLAY_PARAMETERS = {'drive.mode': 'joint_state', 'drive.joint': STRUT_JOINT,
                      **lossless_drive_overrides()}
@@ -75,57 +77,20 @@ class DemoOutputs:
     camber_angle: Array
 
 
-class _OutputRecorder:
-    """Typed subscriptions to the node's joint_states and two Float64 outputs."""
+def output_recorder(domain_id: int) -> tuple[Recorder, dict[str, list[float]]]:
+    """Start a recorder of the node's strut length, wheel travel and camber, in order."""
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64
 
-    def __init__(self, domain_id: int) -> None:
-        import rclpy
-        from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from sensor_msgs.msg import JointState
-        from std_msgs.msg import Float64
-
-        self._rclpy = rclpy
-        self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain_id,
-                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        self.node = rclpy.create_node('iscm_replay_demo', context=self.context)
-        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-        self.values: dict[str, list[float]] = {JOINT_STATES_TOPIC: []}
-        self.node.create_subscription(
-            JointState, JOINT_STATES_TOPIC,
-            lambda message: self.values[JOINT_STATES_TOPIC].append(message.position[2]), qos)
-        for topic in OUTPUT_TOPICS:
-            self.values[topic] = []
-            self.node.create_subscription(
-                Float64, topic, lambda message, topic=topic: self.values[topic].append(
-                    message.data), qos)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._running = True
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self) -> None:
-        while self._running and self.context.ok():
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def publishers_found(self) -> bool:
-        """Return True once every recorded topic has a publisher in the graph."""
-        return all(self.node.count_publishers(topic) for topic in self.values)
-
-    def counts(self) -> list[int]:
-        """Return how many messages each topic brought so far."""
-        return [len(values) for values in self.values.values()]
-
-    def close(self) -> None:
-        """Stop spinning and shut the context down."""
-        self._running = False
-        self._thread.join(timeout=5.0)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self._rclpy.try_shutdown(context=self.context)
+    recorder = Recorder(domain_id, 'iscm_replay_demo')
+    values: dict[str, list[float]] = {topic: [] for topic in (JOINT_STATES_TOPIC,)
+                                      + OUTPUT_TOPICS}
+    recorder.subscribe(JointState, JOINT_STATES_TOPIC, lambda message: values[
+        JOINT_STATES_TOPIC].append(message.position[2]), depth=OUTPUT_DEPTH)
+    for topic in OUTPUT_TOPICS:
+        recorder.subscribe(Float64, topic, lambda message, topic=topic: values[topic].append(
+            message.data), depth=OUTPUT_DEPTH)
+    return recorder.start(), values
 
 
 def _wait(condition: Callable[[], bool], timeout: float, what: str,
@@ -144,7 +109,7 @@ def run_demo(params_file: str, recording_path: str, rows: int,
     """Run the node and the replay once; return the node's outputs, one per row."""
     domain = random_domain_id()
     env = ros_environment(domain)
-    recorder = _OutputRecorder(domain)
+    recorder, values = output_recorder(domain)
     log = tempfile.TemporaryFile(mode='w+')  # a pipe could fill and block the node
     node = None
     try:
@@ -153,7 +118,8 @@ def run_demo(params_file: str, recording_path: str, rows: int,
             arguments += ['-p', f'{name}:={value}']
         node = subprocess.Popen(macpherson_command() + arguments, env=env,
                                 stdout=subprocess.DEVNULL, stderr=log)
-        _wait(recorder.publishers_found, timeout, "the node's publishers", node)
+        _wait(lambda: recorder.publishers_found(values), timeout, "the node's publishers",
+              node)
         time.sleep(0.5)  # discovered is not yet matched
         replay = subprocess.run(
             [sys.executable, '-m', 'iscm_ros.tools.replay', recording_path, '--joint',
@@ -163,14 +129,13 @@ def run_demo(params_file: str, recording_path: str, rows: int,
             raise RuntimeError(f'iscm-replay exited {replay.returncode}: '
                                f'{replay.stderr.strip()[-300:]}')
         deadline = time.monotonic() + 10.0
-        while min(recorder.counts()) < rows and time.monotonic() < deadline:
+        while min(map(len, values.values())) < rows and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(0.2)  # anything beyond one output per row would arrive now
-        counts = recorder.counts()
-        if len(set(counts)) != 1:
-            raise RuntimeError(f'{dict(zip(recorder.values, counts))} outputs: not one per '
-                               'row on every topic')
-        return DemoOutputs(*(np.array(recorder.values[topic])
+        counts = {topic: len(received) for topic, received in values.items()}
+        if len(set(counts.values())) != 1:
+            raise RuntimeError(f'{counts} outputs: not one per row on every topic')
+        return DemoOutputs(*(np.array(values[topic])
                              for topic in (JOINT_STATES_TOPIC,) + OUTPUT_TOPICS))
     except RuntimeError as error:
         log.seek(0)
@@ -266,7 +231,7 @@ def draw(path: str, corner: MacPhersonCorner, recording: Recording,
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the demo; print the table; write the figure; 1 when it fails."""
-    parser = argparse.ArgumentParser(prog='python -m iscm_ros.tools.replay_demo',
+    parser = argparse.ArgumentParser(prog='python -m iscm_ros.tools.bench.replay_demo',
                                      description=__doc__.strip().split('\n\n', 1)[0])
     parser.add_argument('--params-file', required=True, metavar='FILE',
                         help='parameter YAML of macpherson_node, e.g. config/macpherson.yaml')

@@ -13,51 +13,31 @@
 # limitations under the License.
 
 """
-The parts of the report: each measures into ``report[key]`` and turns that into rows.
+The parts of the report, in order: each measures into ``report[key]`` and gives rows.
 
-A new part (say a second node, or a soak run) is one more :class:`Section` in
-:data:`SECTIONS`: its ``measure(settings)`` returns JSON-ready data, its ``rows(data)``
-the table rows (:func:`~iscm_ros.tools.bench.targets.make_row`), and its
-``errors(data)`` one line per measurement that failed (exit status 1).
+A new part (say the ride node) is one module, ``bench/ride.py``, that ends with
+``SECTION = Section('ride', measure, rows, errors)`` (:class:`~.section.Section`: its
+``measure(settings)`` returns JSON-ready data, its ``rows(data)`` the table rows made with
+:func:`~iscm_ros.tools.bench.targets.make_row`, its ``errors(data)`` one line per
+measurement that failed, exit status 1), plus one line ``ride.SECTION,`` in
+:data:`SECTIONS` (and ``ride`` in the import above it).  ``--sections`` and the JSON
+follow.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, NamedTuple
+from typing import Any
 
-from iscm_ros.tools.bench.drive import drive_errors, drive_rows, measure_drive
-from iscm_ros.tools.bench.kinematics import bench_kinematics
-from iscm_ros.tools.bench.node_run import measure_nodes
-from iscm_ros.tools.bench.suspension import measure_suspension, suspension_errors, suspension_rows
-from iscm_ros.tools.bench.targets import kinematics_rows, node_errors, node_rows, Row
-from iscm_ros.tools.bench.typed import measure_typed, typed_errors, typed_notes, typed_rows
+from iscm_ros.tools.bench import drive, kinematics, node_run, suspension, typed
+from iscm_ros.tools.bench.section import Section
+from iscm_ros.tools.bench.targets import Row
 
-
-def _no_errors(data: Any) -> list[str]:
-    return []
-
-
-class Section(NamedTuple):
-    """One part of the report and of the table."""
-
-    key: str
-    """Where its data goes in the report (and the JSON)."""
-    measure: Callable[[dict[str, Any]], Any]
-    """``measure(settings) -> data``, the settings of the run (duration, rates, ...)."""
-    rows: Callable[[Any], list[Row]]
-    """``rows(data)``: its table rows."""
-    errors: Callable[[Any], list[str]] = _no_errors
-    """``errors(data)``: a line per measurement that could not be made."""
-    notes: Callable[[Any], list[str]] = _no_errors
-    """``notes(data)``: a line per row left out on purpose (e.g. no C compiler)."""
-
-
-SECTIONS = (
-    Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows),
-    Section('nodes', measure_nodes, node_rows, node_errors),
-    Section('suspension', measure_suspension, suspension_rows, suspension_errors),
-    Section('typed', measure_typed, typed_rows, typed_errors, typed_notes),
-    Section('drive', measure_drive, drive_rows, drive_errors),
+SECTIONS: tuple[Section, ...] = (
+    kinematics.SECTION,
+    node_run.SECTION,
+    suspension.SECTION,
+    typed.SECTION,
+    drive.SECTION,
 )
 
 

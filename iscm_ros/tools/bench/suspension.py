@@ -25,7 +25,7 @@ samples), each with its ratio to the ISCM closed form of the same corner
 Node: macpherson_node measured exactly as iscm_node is (:func:`.node_run.measure_node`,
 its own process and domain, ``config/macpherson.yaml``, ``-p publish_rate:=...``), on
 joint_states and its ten Float64 topics, once per rate and executor of the run, with
-iscm_node's targets, next to the corner baseline at the same rate (``bench_baseline
+iscm_node's targets, next to the corner baseline at the same rate (``baseline
 --corner``: macpherson_node's job, the same file and topics, done the straightforward way;
 the table's subject ``baseline (corner)``).
 """
@@ -35,16 +35,17 @@ from __future__ import annotations
 import os
 import shutil
 import sys
-import timeit
 from typing import Any, Callable, Optional
 
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools.bench.files import default_params_file
+from iscm_ros.tools.bench.kinematics import best_time
 from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 import numpy as np
 
-#: The section's baseline: ``bench_baseline`` in its macpherson_node mode.
+#: The section's baseline: ``baseline`` in its macpherson_node mode.
 BASELINE_MODE = '--corner'
 #: Its subject in the table (its runs stay ``node: 'baseline'``, as the ratios find it).
 BASELINE_SUBJECT = 'baseline (corner)'
@@ -63,11 +64,6 @@ FIGURES = (
     ('solve_states of its ISCM (baseline, NumPy)', 'solve_states_per_s', 'states/s', '{:.3g}',
      None, None, None),
 )
-
-
-def _best_time(function: Callable[[], Any], number: int, repeat: int) -> float:
-    """Return the best seconds per call over ``repeat`` rounds of ``number`` calls."""
-    return min(timeit.repeat(function, number=number, repeat=repeat)) / number
 
 
 def bench_corner() -> dict[str, float]:
@@ -90,7 +86,7 @@ def bench_corner() -> dict[str, float]:
                 function(value)
         return run
 
-    per_state = {key: _best_time(run, number=10, repeat=5) / SCALAR_SAMPLES for key, run in (
+    per_state = {key: best_time(run, number=10, repeat=5) / SCALAR_SAMPLES for key, run in (
         ('state_us', states_of(corner.state, angles)),
         ('state_at_wheel_travel_us', states_of(corner.state_at_wheel_travel, travels)),
         ('solve_state_us', states_of(lambda a: solve_state(geometry, a, 1.0, 0.0),
@@ -98,10 +94,10 @@ def bench_corner() -> dict[str, float]:
     samples = np.linspace(low, high, VECTOR_SAMPLES)
     corner.states(samples[:1000])  # first-call costs
     solve_states(geometry, samples[:1000] + corner.design_crank_angle, 1.0, 0.0)
-    states_s = _best_time(lambda: corner.states(samples), number=1, repeat=5)
+    states_s = best_time(lambda: corner.states(samples), number=1, repeat=5)
     crank_samples = samples + corner.design_crank_angle
-    solve_states_s = _best_time(lambda: solve_states(geometry, crank_samples, 1.0, 0.0),
-                                number=1, repeat=5)
+    solve_states_s = best_time(lambda: solve_states(geometry, crank_samples, 1.0, 0.0),
+                               number=1, repeat=5)
     result = {key: value * 1e6 for key, value in per_state.items()}
     result['states_per_s'] = VECTOR_SAMPLES / states_s
     result['solve_states_per_s'] = VECTOR_SAMPLES / solve_states_s
@@ -165,3 +161,6 @@ def suspension_rows(data: dict[str, Any]) -> list[Row]:
 def suspension_errors(data: dict[str, Any]) -> list[str]:
     """One line per node run of the section that could not be measured."""
     return node_errors(data['nodes'])
+
+
+SECTION = Section('suspension', measure_suspension, suspension_rows, suspension_errors)

@@ -41,6 +41,7 @@ from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_
 from iscm_ros.tools.bench.files import default_params_file, python_floor_command
 from iscm_ros.tools.bench.floor import build_floor, floor_command
 from iscm_ros.tools.bench.node_run import measure_node, measure_process
+from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.suspension import BASELINE_MODE, BASELINE_SUBJECT, macpherson_command
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 
@@ -54,7 +55,7 @@ FLOOR_SUBJECTS = {'floor': 'floor (C, rcl, 7 topics)', 'floor_corner': 'floor (C
 FLOOR_OF = {'baseline': ('floor', 'floor_python'), 'iscm_node': ('floor', 'floor_python'),
             'baseline_corner': ('floor_corner',), 'macpherson_node': ('floor_corner',),
             'floor_python': ('floor',)}
-#: The eleven-topic runs, read against the corner baseline (bench_baseline --corner).
+#: The eleven-topic runs, read against the corner baseline (baseline --corner).
 CORNER_BASELINE = 'baseline_corner'
 CORNER_RUNS = (CORNER_BASELINE, 'macpherson_node', 'floor_corner')
 SUBJECTS = {**FLOOR_SUBJECTS, CORNER_BASELINE: BASELINE_SUBJECT}
@@ -151,3 +152,6 @@ def typed_errors(data: dict[str, Any]) -> list[str]:
 def typed_notes(data: dict[str, Any]) -> list[str]:
     """Why a row is missing (the floor without a compiler)."""
     return list(data['notes'])
+
+
+SECTION = Section('typed', measure_typed, typed_rows, typed_errors, typed_notes)
