@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Optional
+from typing import Any, Optional
 
 from builtin_interfaces.msg import Time
 from iscm_ros.interface import (DRIVE_QOS_DEPTH, DRIVE_TOPIC, FLOAT_TOPICS, JOINT_STATES_TOPIC,
@@ -70,27 +70,55 @@ from std_msgs.msg import Float64
 MODES = ('--drive', '--corner')
 
 
-class BaselineNode(Node):
+class StraightforwardPublisher(Node):
+    """A JointState and one Float64 publisher per topic, each message a new object."""
+
+    def __init__(self, name: str, joint_names: list[str], float_topics: tuple[str, ...]
+                 ) -> None:
+        super().__init__(name, automatically_declare_parameters_from_overrides=True)
+        self.joint_names = joint_names
+        qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+        self.joint_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
+        self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
+                                 for topic in float_topics}
+        self.start_ns: Optional[int] = None
+
+    def elapsed(self, now: Any) -> float:
+        """Return the seconds from the first tick to ``now`` (a clock time)."""
+        if self.start_ns is None:
+            self.start_ns = now.nanoseconds
+        return (now.nanoseconds - self.start_ns) * 1e-9
+
+    def publish_all(self, stamp: Time, positions: list[float], velocities: list[float],
+                    values: Any) -> None:
+        """Publish the JointState stamped ``stamp``, then each topic's ``values.<topic>``."""
+        joint_state = JointState()
+        joint_state.header.stamp = stamp
+        joint_state.name = self.joint_names
+        joint_state.position = positions
+        joint_state.velocity = velocities
+        self.joint_publisher.publish(joint_state)
+        for topic, publisher in self.float_publishers.items():
+            message = Float64()
+            message.data = getattr(values, topic)
+            publisher.publish(message)
+
+
+class BaselineNode(StraightforwardPublisher):
     """Seven publishers on a timer (or per drive input), built the straightforward way."""
 
     def __init__(self, drive: bool = False) -> None:
-        super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=True)
-
         def value(name: str):
             default = SPECS[name].default
             return self.get_parameter_or(name, Parameter(name, value=default)).value
 
+        super().__init__(NODE_NAME, [], FLOAT_TOPICS)
+        self.joint_names = list(value('joint_names'))
         self.geometry = Geometry(value('ground_length'), value('crank_length'),
                                  value('slider_offset'), value('assembly_branch'))
         self.initial_angle = value('initial_crank_angle')
         self.velocity = value('crank_velocity')
         self.acceleration = value('crank_acceleration')
-        self.joint_names = list(value('joint_names'))
-        qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
-        self.joint_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
-        self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
-                                 for topic in FLOAT_TOPICS}
-        self.start_ns: Optional[int] = None
         if drive:
             self.create_subscription(JointState, DRIVE_TOPIC, self.follow, QoSProfile(
                 depth=DRIVE_QOS_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT))
@@ -100,11 +128,8 @@ class BaselineNode(Node):
     def tick(self) -> None:
         """Solve the mechanism at the clock time and publish every topic."""
         now = self.get_clock().now()
-        if self.start_ns is None:
-            self.start_ns = now.nanoseconds
-        elapsed = (now.nanoseconds - self.start_ns) * 1e-9
         state = solve_state(self.geometry, *crank_motion(
-            self.initial_angle, self.velocity, self.acceleration, elapsed))
+            self.initial_angle, self.velocity, self.acceleration, self.elapsed(now)))
         self.publish(now.to_msg(), state)
 
     def follow(self, message: JointState) -> None:
@@ -118,60 +143,37 @@ class BaselineNode(Node):
 
     def publish(self, stamp: Time, state: MechanismState) -> None:
         """Publish ``state`` on every topic, the JointState stamped ``stamp``."""
-        joint_state = JointState()
-        joint_state.header.stamp = stamp
-        joint_state.name = self.joint_names
-        joint_state.position = [state.crank_angle, state.slider_angle, state.coupler_length]
-        joint_state.velocity = [state.crank_velocity, state.slider_angular_velocity,
-                                state.coupler_velocity]
-        self.joint_publisher.publish(joint_state)
-        for topic, publisher in self.float_publishers.items():
-            message = Float64()
-            message.data = getattr(state, topic)
-            publisher.publish(message)
+        self.publish_all(stamp, [state.crank_angle, state.slider_angle, state.coupler_length],
+                         [state.crank_velocity, state.slider_angular_velocity,
+                          state.coupler_velocity], state)
 
 
-class CornerBaselineNode(Node):
+class CornerBaselineNode(StraightforwardPublisher):
     """macpherson_node's eleven publishers on a timer, built the straightforward way."""
 
     def __init__(self) -> None:
-        super().__init__(MACPHERSON_NODE_NAME,
-                         automatically_declare_parameters_from_overrides=True)
+        super().__init__(MACPHERSON_NODE_NAME, [], MACPHERSON_FLOAT_TOPICS)
         # The parameter builder makes the corner (hardpoints, travel) and the shaker (drive.*).
         config = build_config({name: self.get_parameter(name).value for name in CORNER_SPECS
                                if self.has_parameter(name)})
+        self.joint_names = list(config.joint_names)
         self.corner = config.corner
         self.shaker = config.drive
         self.design_camber = self.corner.state(0.0).camber_angle
-        self.joint_names = list(config.joint_names)
-        qos = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
-        self.joint_publisher = self.create_publisher(JointState, JOINT_STATES_TOPIC, qos)
-        self.float_publishers = {topic: self.create_publisher(Float64, topic, qos)
-                                 for topic in MACPHERSON_FLOAT_TOPICS}
-        self.start_ns: Optional[int] = None
         self.create_timer(1.0 / config.publish_rate, self.tick)
 
     def tick(self) -> None:
         """Solve the corner at the shaker's wheel travel of the clock time, publish it all."""
         now = self.get_clock().now()
-        if self.start_ns is None:
-            self.start_ns = now.nanoseconds
-        elapsed = (now.nanoseconds - self.start_ns) * 1e-9
+        elapsed = self.elapsed(now)
         angular_frequency = 2.0 * math.pi * self.shaker.frequency
         travel_velocity = self.shaker.amplitude * angular_frequency * math.cos(
             angular_frequency * elapsed)
         state = self.corner.state_at_wheel_travel(self.shaker.wheel_travel(elapsed))
         sample = corner_sample(self.corner, self.design_camber, state, travel_velocity)
-        joint_state = JointState()
-        joint_state.header.stamp = now.to_msg()
-        joint_state.name = self.joint_names
-        joint_state.position = [getattr(sample, field) for field in JOINT_POSITION_FIELDS]
-        joint_state.velocity = [getattr(sample, field) for field in JOINT_VELOCITY_FIELDS]
-        self.joint_publisher.publish(joint_state)
-        for topic, publisher in self.float_publishers.items():
-            message = Float64()
-            message.data = getattr(sample, topic)
-            publisher.publish(message)
+        self.publish_all(now.to_msg(),
+                         [getattr(sample, field) for field in JOINT_POSITION_FIELDS],
+                         [getattr(sample, field) for field in JOINT_VELOCITY_FIELDS], sample)
 
 
 def main(args: Optional[list[str]] = None) -> int:

@@ -40,7 +40,7 @@ from typing import Any, Callable
 
 from iscm_ros.interface import DEFAULT_JOINT_NAMES, DRIVE_TOPIC, STATE_QOS_DEPTH
 from iscm_ros.tools.bench.files import python_floor_command
-from iscm_ros.tools.bench.node_run import measure_node, measure_process
+from iscm_ros.tools.bench.node_run import measure_node, measure_process, Runs
 from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, Row
 
@@ -111,31 +111,28 @@ def drive_targets(rate: float) -> dict[str, tuple[str, Callable[[dict, dict], fl
 def measure_drive(settings: dict[str, Any]) -> dict[str, Any]:
     """Run the drive baseline, then iscm_node in joint_state mode per executor."""
     rate = settings['rates'][0]
-    nodes: list[dict[str, Any]] = []
-    used: list[int] = []
-    runs = [('baseline', settings['baseline_command'] + ['--drive'], None)]
-    runs += [('iscm_node', settings['node_command'], executor)
-             for executor in settings['executors']]
-    runs.append((RELAY, python_floor_command(rate, relay=True), None))
+    runs = Runs()
+    commands = [('baseline', settings['baseline_command'] + ['--drive'], None)]
+    commands += [('iscm_node', settings['node_command'], executor)
+                 for executor in settings['executors']]
+    commands.append((RELAY, python_floor_command(rate, relay=True), None))
     feed = partial(JointStateFeed, rate=rate)
-    for name, command, executor in runs:
+    for name, command, executor in commands:
         if name == RELAY:
             result = measure_process(command, rate, settings['duration'], settings['warmup'],
-                                     avoid_domains=used, feed=feed)
+                                     avoid_domains=runs.used, feed=feed)
         else:
             result = measure_node(
                 command, settings['params_file'], rate, settings['duration'],
-                settings['warmup'], executor=executor, avoid_domains=used,
+                settings['warmup'], executor=executor, avoid_domains=runs.used,
                 extra_args=['-p', 'drive.mode:=joint_state',
                             '-p', f'drive.joint:={DEFAULT_JOINT_NAMES[0]}'], feed=feed)
-        used.append(result['domain_id'])
-        result.update({'node': name, 'rate': rate, 'executor': executor})
+        runs.keep(result, name, rate, executor)
         if 'error' not in result and result['matched_fraction'] < MIN_MATCHED_FRACTION:
             result['error'] = (f'{100.0 * (1.0 - result["matched_fraction"]):.1f} % of its '
                                'JointStates carry no input stamp: it does not follow '
                                'its drive input')
-        nodes.append(result)
-    return {'rate': rate, 'nodes': nodes}
+    return {'rate': rate, 'nodes': runs.nodes}
 
 
 def drive_rows(data: dict[str, Any]) -> list[Row]:

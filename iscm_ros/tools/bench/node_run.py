@@ -181,21 +181,34 @@ def _record_window(process: subprocess.Popen, stream: StateStream, source: Any, 
     return result
 
 
+class Runs:
+    """The node runs of a section, in order, and the domains they used (one each)."""
+
+    def __init__(self) -> None:
+        self.nodes: list[dict[str, Any]] = []
+        self.used: list[int] = []
+
+    def keep(self, result: dict[str, Any], name: str, rate: float,
+             executor: Optional[str] = None) -> dict[str, Any]:
+        """Label ``result`` (node, rate, executor), keep it, and return it."""
+        self.used.append(result['domain_id'])
+        result.update({'node': name, 'rate': rate, 'executor': executor})
+        self.nodes.append(result)
+        return result
+
+
 def measure_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
     """Run the baseline, then iscm_node per executor, at each rate of ``settings``."""
-    nodes = []
-    used: list[int] = []
+    runs = Runs()
     for rate in settings['rates']:
-        runs = [('baseline', settings['baseline_command'], None)]
-        runs += [('iscm_node', settings['node_command'], executor)
-                 for executor in settings['executors']]
-        for name, command, executor in runs:
-            result = measure_node(command, settings['params_file'], rate, settings['duration'],
-                                  settings['warmup'], executor=executor, avoid_domains=used)
-            used.append(result['domain_id'])
-            result.update({'node': name, 'rate': rate, 'executor': executor})
-            nodes.append(result)
-    return nodes
+        commands = [('baseline', settings['baseline_command'], None)]
+        commands += [('iscm_node', settings['node_command'], executor)
+                     for executor in settings['executors']]
+        for name, command, executor in commands:
+            runs.keep(measure_node(command, settings['params_file'], rate,
+                                   settings['duration'], settings['warmup'], executor=executor,
+                                   avoid_domains=runs.used), name, rate, executor)
+    return runs.nodes
 
 
 SECTION = Section('nodes', measure_nodes, node_rows, node_errors)

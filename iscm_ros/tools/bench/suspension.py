@@ -40,7 +40,7 @@ from typing import Any, Callable, Optional
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools.bench.files import default_params_file
 from iscm_ros.tools.bench.kinematics import best_time
-from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.node_run import measure_node, Runs
 from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 import numpy as np
@@ -120,18 +120,15 @@ def macpherson_runs(settings: dict[str, Any]) -> list[tuple[str, list[str], Opti
 
 def measure_macpherson_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
     """Run the corner baseline, then macpherson_node per executor, at each rate."""
-    nodes = []
-    used: list[int] = []
+    runs = Runs()
     corner_params = default_params_file('macpherson.yaml')
     for rate in settings['rates']:
         for name, command, executor in macpherson_runs(settings):
-            result = measure_node(command, corner_params, rate, settings['duration'],
-                                  settings['warmup'], executor=executor, avoid_domains=used,
-                                  float_topics=MACPHERSON_FLOAT_TOPICS)
-            used.append(result['domain_id'])
-            result.update({'node': name, 'rate': rate, 'executor': executor})
-            nodes.append(result)
-    return nodes
+            runs.keep(measure_node(command, corner_params, rate, settings['duration'],
+                                   settings['warmup'], executor=executor,
+                                   avoid_domains=runs.used,
+                                   float_topics=MACPHERSON_FLOAT_TOPICS), name, rate, executor)
+    return runs.nodes
 
 
 def measure_suspension(settings: dict[str, Any]) -> dict[str, Any]:

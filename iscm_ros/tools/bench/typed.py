@@ -40,7 +40,7 @@ from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_
                                 STATE_QOS_DEPTH)
 from iscm_ros.tools.bench.files import default_params_file, python_floor_command
 from iscm_ros.tools.bench.floor import build_floor, floor_command
-from iscm_ros.tools.bench.node_run import measure_node, measure_process
+from iscm_ros.tools.bench.node_run import measure_node, measure_process, Runs
 from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.suspension import BASELINE_MODE, BASELINE_SUBJECT, macpherson_command
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
@@ -67,47 +67,47 @@ def measure_typed(settings: dict[str, Any]) -> dict[str, Any]:
     """Run baseline, iscm_node, macpherson_node and the floor under typed subscribers."""
     rate = settings['rates'][0]
     duration, warmup = settings['duration'], settings['warmup']
-    nodes: list[dict[str, Any]] = []
-    used: list[int] = []
-
-    def keep(result: dict[str, Any], name: str, executor: Any) -> None:
-        used.append(result['domain_id'])
-        result.update({'node': name, 'rate': rate, 'executor': executor})
-        nodes.append(result)
-
-    keep(measure_node(settings['baseline_command'], settings['params_file'], rate, duration,
-                      warmup, avoid_domains=used, typed=True), 'baseline', None)
+    runs = Runs()
+    runs.keep(measure_node(settings['baseline_command'], settings['params_file'], rate,
+                           duration, warmup, avoid_domains=runs.used, typed=True),
+              'baseline', rate)
     for executor in settings['executors']:
-        keep(measure_node(settings['node_command'], settings['params_file'], rate, duration,
-                          warmup, executor=executor, avoid_domains=used, typed=True),
-             'iscm_node', executor)
+        runs.keep(measure_node(settings['node_command'], settings['params_file'], rate,
+                               duration, warmup, executor=executor, avoid_domains=runs.used,
+                               typed=True), 'iscm_node', rate, executor)
     corner = default_params_file('macpherson.yaml')
-    keep(measure_node(settings['baseline_command'] + [BASELINE_MODE], corner, rate, duration,
-                      warmup, avoid_domains=used, float_topics=MACPHERSON_FLOAT_TOPICS,
-                      typed=True), CORNER_BASELINE, None)
-    keep(measure_node(macpherson_command(), corner, rate, duration, warmup,
-                      executor='events', avoid_domains=used,
-                      float_topics=MACPHERSON_FLOAT_TOPICS, typed=True),
-         'macpherson_node', 'events')
-    notes = []
+    runs.keep(measure_node(settings['baseline_command'] + [BASELINE_MODE], corner, rate,
+                           duration, warmup, avoid_domains=runs.used,
+                           float_topics=MACPHERSON_FLOAT_TOPICS, typed=True),
+              CORNER_BASELINE, rate)
+    runs.keep(measure_node(macpherson_command(), corner, rate, duration, warmup,
+                           executor='events', avoid_domains=runs.used,
+                           float_topics=MACPHERSON_FLOAT_TOPICS, typed=True),
+              'macpherson_node', rate, 'events')
+    notes = measure_c_floors(runs, rate, duration, warmup)
+    runs.keep(measure_process(python_floor_command(rate), rate, duration, warmup,
+                              avoid_domains=runs.used, typed=True), FLOOR_NODES[2], rate)
+    return {'rate': rate, 'nodes': runs.nodes, 'notes': notes}
+
+
+def measure_c_floors(runs: Runs, rate: float, duration: float, warmup: float) -> list[str]:
+    """Build floor.c and run it with each node's messages; the note when it cannot build."""
     directory = tempfile.mkdtemp(prefix='iscm-bench-floor-')
     try:
         build = build_floor(directory)
         if build.executable is None:
-            notes.append(f'NOTE floor (C, rcl) @ {rate:g} Hz skipped: {build.reason}')
-        else:
-            for name, joints, topics in ((FLOOR_NODES[0], DEFAULT_JOINT_NAMES, FLOAT_TOPICS),
-                                         (FLOOR_NODES[1], MACPHERSON_JOINT_NAMES,
-                                          MACPHERSON_FLOAT_TOPICS)):
-                command = floor_command(build.executable, rate, STATE_QOS_DEPTH,
-                                        JOINT_STATES_TOPIC, joints, topics)
-                keep(measure_process(command, rate, duration, warmup, avoid_domains=used,
-                                     float_topics=topics, typed=True), name, None)
+            return [f'NOTE floor (C, rcl) @ {rate:g} Hz skipped: {build.reason}']
+        for name, joints, topics in ((FLOOR_NODES[0], DEFAULT_JOINT_NAMES, FLOAT_TOPICS),
+                                     (FLOOR_NODES[1], MACPHERSON_JOINT_NAMES,
+                                      MACPHERSON_FLOAT_TOPICS)):
+            command = floor_command(build.executable, rate, STATE_QOS_DEPTH,
+                                    JOINT_STATES_TOPIC, joints, topics)
+            runs.keep(measure_process(command, rate, duration, warmup,
+                                      avoid_domains=runs.used, float_topics=topics,
+                                      typed=True), name, rate)
+        return []
     finally:
         shutil.rmtree(directory, ignore_errors=True)
-    keep(measure_process(python_floor_command(rate), rate, duration, warmup,
-                         avoid_domains=used, typed=True), FLOOR_NODES[2], None)
-    return {'rate': rate, 'nodes': nodes, 'notes': notes}
 
 
 def typed_rows(data: dict[str, Any]) -> list[Row]:
