@@ -31,12 +31,13 @@ import tempfile
 
 from iscm_ros.interface import FLOAT_TOPICS, JOINT_STATES_TOPIC, MACPHERSON_FLOAT_TOPICS
 from iscm_ros.tools import bench
-from iscm_ros.tools.bench import suspension
-from iscm_ros.tools.bench.drive import JointStateFeed
+from iscm_ros.tools.bench import sections as sections_module
 from iscm_ros.tools.bench.files import baseline_command, default_params_file
 from iscm_ros.tools.bench.files import ros_environment as bench_environment
 from iscm_ros.tools.bench.floor import build_floor
 from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.sections import suspension
+from iscm_ros.tools.bench.sections.drive import JointStateFeed
 from macpherson_harness import (assert_joint_states_are_the_corner_on_the_shaker, file_config,
                                 matched_in_order, MAX_MISSES, subscribe_all)
 import pytest
@@ -168,6 +169,54 @@ def test_bench_json_has_every_figure_finite():
     assert {row['subject'] for row in drive_rows} == {'baseline', 'iscm_node (events)',
                                                       'floor (Python, rclpy, relay)'}
     assert all(row['pass'] is None for row in drive_rows if row['subject'].startswith('floor'))
+
+
+def test_the_sections_are_the_files_of_bench_sections_in_their_documented_order():
+    keys = [section.key for section in bench.SECTIONS]
+    assert keys == ['kinematics', 'nodes', 'suspension', 'typed', 'drive']
+    with open(os.path.join(REPO, 'docs', 'performance.md'), encoding='utf-8') as stream:
+        assert f'`--sections {",".join(keys)}`' in stream.read()
+
+
+def _section_package(root, name, files):
+    package = root / name
+    package.mkdir()
+    (package / '__init__.py').write_text('')
+    for module, text in files.items():
+        (package / f'{module}.py').write_text(text)
+    sys.path.insert(0, str(root))
+    return name, [str(package)]
+
+
+SECTION_FILE = (
+    'from iscm_ros.tools.bench.section import Section\n'
+    'SECTION = Section({key!r}, lambda settings: {{}}, lambda data: [], order={order})\n')
+
+
+def test_a_new_section_is_one_file_found_in_its_order(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, 'path', list(sys.path))
+    name, path = _section_package(tmp_path, 'sections_one_file', {
+        'ride': SECTION_FILE.format(key='ride', order=60),
+        'early': SECTION_FILE.format(key='early', order=5),
+        '_helper': 'VALUE = 1\n'})
+    found = sections_module.discover(name, path)
+    assert [section.key for section in found] == ['early', 'ride']
+
+
+@pytest.mark.parametrize('files, reason', [
+    ({'helper': 'VALUE = 1\n'}, 'sections_bad_0.helper: a module of sections_bad_0 must end '
+     'with SECTION = Section(...)'),
+    ({'one': SECTION_FILE.format(key='ride', order=60),
+      'two': SECTION_FILE.format(key='ride', order=70)},
+     "sections_bad_1.two: section key 'ride' is already that of sections_bad_1.one"),
+])
+def test_a_module_that_is_no_section_is_refused_by_name(tmp_path, monkeypatch, files, reason):
+    monkeypatch.setattr(sys, 'path', list(sys.path))
+    index = 0 if 'helper' in files else 1
+    name, path = _section_package(tmp_path, f'sections_bad_{index}', files)
+    with pytest.raises(ImportError) as raised:
+        sections_module.discover(name, path)
+    assert str(raised.value).startswith(reason)
 
 
 def test_drive_feed_catches_a_node_that_does_not_follow():

@@ -27,16 +27,16 @@ One run measures
    own random ``ROS_DOMAIN_ID`` with localhost-only discovery;
 3. the straightforward baseline node of :mod:`.baseline`,
    measured the same way, so every node figure also reads as a ratio;
-4. the MacPherson corner (:mod:`.suspension`): its scalar and NumPy kinematics against
-   the closed form of its ISCM, and macpherson_node (``config/macpherson.yaml``) run like
-   iscm_node, on joint_states and its ten Float64 topics, next to the corner baseline
-   (``baseline --corner``: the same job, file and topics, done the straightforward
-   way);
-5. the same nodes under typed subscribers (:mod:`.typed`), the load most users put on
-   them, next to the C reference publisher of :mod:`.floor` (iscm_node's seven typed
-   messages through rcl, no Python: the middleware's floor), each node's CPU also as a
-   ratio to that floor;
-6. the drive (:mod:`.drive`): a 1 kHz JointState input on ``drive_joint_states``,
+4. the MacPherson corner (:mod:`.sections.suspension`): its scalar and NumPy kinematics
+   against the closed form of its ISCM, and macpherson_node (``config/macpherson.yaml``)
+   run like iscm_node, on joint_states and its ten Float64 topics, next to the corner
+   baseline (``baseline --corner``: the same job, file and topics, done the
+   straightforward way);
+5. the same nodes under typed subscribers (:mod:`.sections.typed`), the load most users
+   put on them, next to the C reference publisher of :mod:`.floor` (iscm_node's seven
+   typed messages through rcl, no Python: the middleware's floor), each node's CPU also
+   as a ratio to that floor;
+6. the drive (:mod:`.sections.drive`): a 1 kHz JointState input on ``drive_joint_states``,
    input-stamp -> output-receipt latency and CPU of iscm_node in ``drive.mode
    joint_state`` against a straightforward subscribe-solve-publish node
    (``baseline --drive``).
@@ -74,13 +74,13 @@ One module per job:
 
 * :mod:`.cli` -- options, one run over every section, the exit status;
   :mod:`.arguments` -- the option types (shared with the soak's);
-* :mod:`.section` -- the :class:`~.section.Section` type; :mod:`.sections` -- the list of
-  sections, in the order of the report, and their rows, errors and notes;
-* the sections: :mod:`.kinematics` (timing the maths), :mod:`.node_run` (one node
-  process measured; the node section), :mod:`.suspension` (the MacPherson section),
-  :mod:`.typed` (typed subscribers and the floors), :mod:`.drive` (the drive section and
-  its input feed);
-* what they run: :mod:`.files` (commands, parameter files, the child environment),
+* :mod:`.section` -- the :class:`~.section.Section` type;
+* :mod:`.sections` -- the sections, one module each, found by listing the folder:
+  ``kinematics`` (timing the maths), ``nodes`` (iscm_node against the baseline),
+  ``suspension`` (the MacPherson corner and macpherson_node), ``typed`` (typed
+  subscribers and the floors), ``drive`` (the driven node and its input feed);
+* what they run: :mod:`.node_run` (one node process measured, :class:`~.node_run.Runs`),
+  :mod:`.files` (commands, parameter files, the child environment),
   :mod:`.baseline` (the straightforward nodes measured against), :mod:`.floor` (the C
   floor and its build), :mod:`.python_floor` (rclpy's floor);
 * how they measure: :mod:`.recorder` (:class:`~.recorder.Recorder`, the one background
@@ -93,11 +93,11 @@ One module per job:
 * :mod:`.replay_demo` -- macpherson_node following the shipped damper recording, measured
   (the figure of docs; ``python -m iscm_ros.tools.replay_demo`` forwards to it).
 
-Adding a section (say the ride node's) is one small module and one line: write
-``bench/ride.py`` with its ``measure(settings)``, ``rows(data)`` (and ``errors(data)``)
-and ``SECTION = Section('ride', measure, rows, errors)`` at its end, then add
-``ride.SECTION,`` to :data:`.sections.SECTIONS` (and ``ride`` to the import above it).
-``--sections ride``, the table and the JSON follow from the list.
+Adding a section (say the ride node's) is one file and nothing else: write
+``bench/sections/ride.py`` with its ``measure(settings)``, ``rows(data)`` (and
+``errors(data)``) and ``SECTION = Section('ride', measure, rows, errors, order=60)`` at
+its end.  :data:`.sections.SECTIONS` finds it; ``--sections ride``, the table and the
+JSON follow.
 """
 
 from iscm_ros.interface import STATE_TOPICS

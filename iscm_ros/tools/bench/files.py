@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 
 import iscm_ros
@@ -40,6 +41,13 @@ def node_command() -> list[str]:
 def baseline_command() -> list[str]:
     """Return the baseline node command."""
     return [sys.executable, '-m', BASELINE_MODULE]
+
+
+def macpherson_command() -> list[str]:
+    """Return the macpherson_node command: the installed executable, else ``python -m``."""
+    found = shutil.which('macpherson_node', path=os.path.dirname(sys.executable)) or \
+        shutil.which('macpherson_node')
+    return [found] if found else [sys.executable, '-m', 'iscm_ros.node.macpherson_node']
 
 
 def python_floor_command(rate: float, relay: bool = False) -> list[str]:

@@ -27,8 +27,6 @@ from iscm_ros.interface import FLOAT_TOPICS, STATE_TOPICS
 from iscm_ros.tools.bench.cpu import machine_busy_seconds, process_cpu_seconds
 from iscm_ros.tools.bench.files import ros_environment
 from iscm_ros.tools.bench.recorder import Recorder, StateStream
-from iscm_ros.tools.bench.section import Section
-from iscm_ros.tools.bench.targets import node_errors, node_rows
 from iscm_ros.tools.ros_env import random_domain_id
 import numpy as np
 
@@ -195,20 +193,3 @@ class Runs:
         result.update({'node': name, 'rate': rate, 'executor': executor})
         self.nodes.append(result)
         return result
-
-
-def measure_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
-    """Run the baseline, then iscm_node per executor, at each rate of ``settings``."""
-    runs = Runs()
-    for rate in settings['rates']:
-        commands = [('baseline', settings['baseline_command'], None)]
-        commands += [('iscm_node', settings['node_command'], executor)
-                     for executor in settings['executors']]
-        for name, command, executor in commands:
-            runs.keep(measure_node(command, settings['params_file'], rate,
-                                   settings['duration'], settings['warmup'], executor=executor,
-                                   avoid_domains=runs.used), name, rate, executor)
-    return runs.nodes
-
-
-SECTION = Section('nodes', measure_nodes, node_rows, node_errors)

@@ -44,10 +44,9 @@ from typing import Callable, Optional, Sequence
 
 from iscm_ros.interface import JOINT_STATES_TOPIC, MACPHERSON_JOINT_NAMES
 from iscm_ros.suspension import load_corner_file, MacPhersonCorner
-from iscm_ros.tools.bench.files import ros_environment
+from iscm_ros.tools.bench.files import macpherson_command, ros_environment
 from iscm_ros.tools.bench.node_run import stop_process
 from iscm_ros.tools.bench.recorder import Recorder
-from iscm_ros.tools.bench.suspension import macpherson_command
 from iscm_ros.tools.damper_recording import bump_and_rebound, model_strut_lengths
 from iscm_ros.tools.recording import read_recording, Recording
 from iscm_ros.tools.replay import lossless_drive_overrides

@@ -15,8 +15,9 @@
 """
 One part of the report: how it measures, and how its data becomes rows, errors and notes.
 
-A section module (e.g. :mod:`.drive`) ends with ``SECTION = Section(key, measure, rows,
-...)``; :data:`.sections.SECTIONS` lists them, in the order of the report.
+A section is one module of :mod:`iscm_ros.tools.bench.sections` (e.g. its ``drive.py``)
+that ends with ``SECTION = Section(key, measure, rows, ..., order=...)``;
+:data:`~iscm_ros.tools.bench.sections.SECTIONS` finds them and sorts them by ``order``.
 """
 
 from __future__ import annotations
@@ -43,3 +44,5 @@ class Section(NamedTuple):
     """``errors(data)``: a line per measurement that could not be made."""
     notes: Callable[[Any], list[str]] = _no_errors
     """``notes(data)``: a line per row left out on purpose (e.g. no C compiler)."""
+    order: int = 1000
+    """Its place in the report, the table and ``--sections`` (smaller first; ties by key)."""

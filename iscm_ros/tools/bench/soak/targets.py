@@ -21,8 +21,7 @@ from typing import Callable, Optional
 
 from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC,
                                 MACPHERSON_FLOAT_TOPICS)
-from iscm_ros.tools.bench.files import node_command
-from iscm_ros.tools.bench.suspension import macpherson_command
+from iscm_ros.tools.bench.files import macpherson_command, node_command
 
 
 @dataclass(frozen=True)

@@ -32,16 +32,13 @@ the table's subject ``baseline (corner)``).
 
 from __future__ import annotations
 
-import os
-import shutil
-import sys
 from typing import Any, Callable, Optional
 
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS
-from iscm_ros.tools.bench.files import default_params_file
-from iscm_ros.tools.bench.kinematics import best_time
+from iscm_ros.tools.bench.files import default_params_file, macpherson_command
 from iscm_ros.tools.bench.node_run import measure_node, Runs
 from iscm_ros.tools.bench.section import Section
+from iscm_ros.tools.bench.sections.kinematics import best_time
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 import numpy as np
 
@@ -104,13 +101,6 @@ def bench_corner() -> dict[str, float]:
     return result
 
 
-def macpherson_command() -> list[str]:
-    """Return the macpherson_node command: the installed executable, else ``python -m``."""
-    found = shutil.which('macpherson_node', path=os.path.dirname(sys.executable)) or \
-        shutil.which('macpherson_node')
-    return [found] if found else [sys.executable, '-m', 'iscm_ros.node.macpherson_node']
-
-
 def macpherson_runs(settings: dict[str, Any]) -> list[tuple[str, list[str], Optional[str]]]:
     """Return (node, command, executor) of one rate: the corner baseline, macpherson_node."""
     return [('baseline', settings['baseline_command'] + [BASELINE_MODE], None)] + [
@@ -160,4 +150,4 @@ def suspension_errors(data: dict[str, Any]) -> list[str]:
     return node_errors(data['nodes'])
 
 
-SECTION = Section('suspension', measure_suspension, suspension_rows, suspension_errors)
+SECTION = Section('suspension', measure_suspension, suspension_rows, suspension_errors, order=30)

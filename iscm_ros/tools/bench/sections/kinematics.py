@@ -70,4 +70,4 @@ def bench_kinematics(geometry: Any = None, crank_velocity: float = 15.0) -> dict
     }
 
 
-SECTION = Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows)
+SECTION = Section('kinematics', lambda settings: bench_kinematics(), kinematics_rows, order=10)

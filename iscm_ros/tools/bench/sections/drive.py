@@ -159,4 +159,4 @@ def drive_errors(data: dict[str, Any]) -> list[str]:
     return node_errors(data['nodes'])
 
 
-SECTION = Section('drive', measure_drive, drive_rows, drive_errors)
+SECTION = Section('drive', measure_drive, drive_rows, drive_errors, order=50)

@@ -38,11 +38,12 @@ from typing import Any
 from iscm_ros.interface import (DEFAULT_JOINT_NAMES, FLOAT_TOPICS, JOINT_STATES_TOPIC,
                                 MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
                                 STATE_QOS_DEPTH)
-from iscm_ros.tools.bench.files import default_params_file, python_floor_command
+from iscm_ros.tools.bench.files import (default_params_file, macpherson_command,
+                                        python_floor_command)
 from iscm_ros.tools.bench.floor import build_floor, floor_command
 from iscm_ros.tools.bench.node_run import measure_node, measure_process, Runs
 from iscm_ros.tools.bench.section import Section
-from iscm_ros.tools.bench.suspension import BASELINE_MODE, BASELINE_SUBJECT, macpherson_command
+from iscm_ros.tools.bench.sections.suspension import BASELINE_MODE, BASELINE_SUBJECT
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 
 #: The floor runs: iscm_node's seven messages and macpherson_node's eleven in C, the seven
@@ -154,4 +155,4 @@ def typed_notes(data: dict[str, Any]) -> list[str]:
     return list(data['notes'])
 
 
-SECTION = Section('typed', measure_typed, typed_rows, typed_errors, typed_notes)
+SECTION = Section('typed', measure_typed, typed_rows, typed_errors, typed_notes, order=40)
