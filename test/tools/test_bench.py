@@ -178,13 +178,22 @@ def test_the_sections_are_the_files_of_bench_sections_in_their_documented_order(
         assert f'`--sections {",".join(keys)}`' in stream.read()
 
 
+@pytest.fixture
+def section_root(tmp_path, monkeypatch):
+    """Put a folder on ``sys.path`` for throw-away packages; forget their modules after."""
+    monkeypatch.setattr(sys, 'path', [str(tmp_path)] + sys.path)
+    before = set(sys.modules)
+    yield tmp_path
+    for name in set(sys.modules) - before:
+        del sys.modules[name]
+
+
 def _section_package(root, name, files):
     package = root / name
     package.mkdir()
     (package / '__init__.py').write_text('')
     for module, text in files.items():
         (package / f'{module}.py').write_text(text)
-    sys.path.insert(0, str(root))
     return name, [str(package)]
 
 
@@ -193,14 +202,14 @@ SECTION_FILE = (
     'SECTION = Section({key!r}, lambda settings: {{}}, lambda data: [], order={order})\n')
 
 
-def test_a_new_section_is_one_file_found_in_its_order(tmp_path, monkeypatch):
-    monkeypatch.setattr(sys, 'path', list(sys.path))
-    name, path = _section_package(tmp_path, 'sections_one_file', {
+def test_a_new_section_is_one_file_found_in_its_order(section_root):
+    name, path = _section_package(section_root, 'sections_one_file', {
         'ride': SECTION_FILE.format(key='ride', order=60),
-        'early': SECTION_FILE.format(key='early', order=5),
+        'another': SECTION_FILE.format(key='another', order=70),
+        'zeroth': SECTION_FILE.format(key='zeroth', order=5),
         '_helper': 'VALUE = 1\n'})
     found = sections_module.discover(name, path)
-    assert [section.key for section in found] == ['early', 'ride']
+    assert [section.key for section in found] == ['zeroth', 'ride', 'another']
 
 
 @pytest.mark.parametrize('files, reason', [
@@ -210,10 +219,9 @@ def test_a_new_section_is_one_file_found_in_its_order(tmp_path, monkeypatch):
       'two': SECTION_FILE.format(key='ride', order=70)},
      "sections_bad_1.two: section key 'ride' is already that of sections_bad_1.one"),
 ])
-def test_a_module_that_is_no_section_is_refused_by_name(tmp_path, monkeypatch, files, reason):
-    monkeypatch.setattr(sys, 'path', list(sys.path))
+def test_a_module_that_is_no_section_is_refused_by_name(section_root, files, reason):
     index = 0 if 'helper' in files else 1
-    name, path = _section_package(tmp_path, f'sections_bad_{index}', files)
+    name, path = _section_package(section_root, f'sections_bad_{index}', files)
     with pytest.raises(ImportError) as raised:
         sections_module.discover(name, path)
     assert str(raised.value).startswith(reason)
