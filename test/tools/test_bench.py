@@ -24,6 +24,7 @@ figures depend on the machine.
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -173,9 +174,17 @@ def test_bench_json_has_every_figure_finite():
 
 def test_the_sections_are_the_files_of_bench_sections_in_their_documented_order():
     keys = [section.key for section in bench.SECTIONS]
-    assert keys == ['kinematics', 'nodes', 'suspension', 'typed', 'drive']
+    first = ['kinematics', 'nodes', 'suspension', 'typed', 'drive']
+    assert [key for key in keys if key in first] == first
+    folder = os.path.dirname(sections_module.__file__)
+    assert sorted(keys) == sorted(name[:-3] for name in os.listdir(folder)
+                                  if name.endswith('.py') and not name.startswith('_'))
+    # A new section file is documented in docs/performance.md: a row of the section table
+    # (Method) and its key in the options.
     with open(os.path.join(REPO, 'docs', 'performance.md'), encoding='utf-8') as stream:
-        assert f'`--sections {",".join(keys)}`' in stream.read()
+        text = stream.read()
+    assert re.findall(r'^\| `([a-z_]+)` \|', text, re.MULTILINE) == keys
+    assert re.findall(r'`--sections ([a-z_]+(?:,[a-z_]+)+)`', text) == [','.join(keys)]
 
 
 @pytest.fixture
