@@ -36,3 +36,10 @@ def test_a_real_measurement_is_finite():
     data = measure_ride()
     assert 0.0 < data['cpu_s'] < 60.0 and data['segments'] == 1
     assert data['real_time_factor'] == pytest.approx(10.0 / data['cpu_s'])
+
+
+def test_the_section_is_ready_to_be_a_bench_section():
+    from iscm_ros.tools.bench.ride import SECTION
+    from iscm_ros.tools.bench.section import Section
+    assert isinstance(SECTION, Section) and SECTION.key == 'ride' and SECTION.order == 60
+    assert SECTION.errors({}) == []

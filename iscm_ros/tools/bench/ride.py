@@ -22,9 +22,11 @@ and wall seconds, the best of :data:`REPEATS` runs after one warm-up (first-call
 costs: imports, the road's FFT).  Target (issue 20): <= 0.5 s, i.e. >= 20x real time.
 
 Self-contained: :func:`measure_ride` returns the figures, :func:`ride_rows` the table
-rows (:func:`~iscm_ros.tools.bench.targets.make_row`), :func:`ride_errors` none; a
-bench driver adds ``('ride', measure_ride, ride_rows, ride_errors)`` to its sections.
-``python -m iscm_ros.tools.bench.ride`` prints the rows as JSON.
+rows (:func:`~iscm_ros.tools.bench.targets.make_row`), :func:`ride_errors` none, and the
+module ends with its :data:`SECTION` (order 60).  It plugs into ``iscm-bench`` by a pure
+rename to ``iscm_ros/tools/bench/sections/ride.py`` (the bench finds the sections there)
+plus its rows in docs/performance.md (the section table, ``--sections``, targets).
+``python -m iscm_ros.tools.bench.ride`` measures and prints the rows as JSON.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import sys
 import time
 from typing import Any, Optional
 
+from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, passes, Row
 
 DURATION = 10.0
@@ -94,6 +97,9 @@ def ride_rows(data: dict[str, Any]) -> list[Row]:
 def ride_errors(data: dict[str, Any]) -> list[str]:
     """Return no errors: the section has no runs that can fail to be measured."""
     return []
+
+
+SECTION = Section('ride', measure_ride, ride_rows, ride_errors, order=60)
 
 
 def main(argv: Optional[list[str]] = None) -> int:
