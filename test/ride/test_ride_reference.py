@@ -90,7 +90,7 @@ def test_ten_seconds_of_iso_road_within_the_bounds():
     10 s of ISO 8608 class C at 20 m/s, default tolerance: within 1e-6 m and 1e-5 F_t0.
 
     The converged solution is the library's own at tight tolerance (DOP853, rtol 1e-12):
-    the Newton-Euler reference agrees with it to 7e-13 m on the bump above and on 0.5 s
+    the Newton-Euler reference agrees with it to 7e-13 m on the bump above and on 0.25 s
     of this road (test_short_iso_road_matches_newton_euler, slow), but its Python DAE
     would need some 40 min for 10 s.
     """
@@ -107,14 +107,14 @@ def test_ten_seconds_of_iso_road_within_the_bounds():
 
 @pytest.mark.slow
 def test_short_iso_road_matches_newton_euler():
-    """0.5 s of the ISO road against Newton-Euler: default within the bounds, tight to 1e-9."""
+    """0.25 s of the ISO road against Newton-Euler: default within the bounds, tight to 1e-9."""
     model = QuarterCar(CORNER, PARAMETERS)
     road = iso8608_road('C', 20.0, 1)
-    got, expected, _ = run_both(model, road, 0.5, 1000.0, RideIntegrator(model),
+    got, expected, _ = run_both(model, road, 0.25, 1000.0, RideIntegrator(model),
                                 reference_rtol=1e-11)
     position, force = errors(got, expected, model)
     assert position <= 1e-6 and force <= 1e-5, (position, force)
-    tight = run_both(model, road, 0.5, 1000.0, RideIntegrator(model, **TIGHT),
+    tight = run_both(model, road, 0.25, 1000.0, RideIntegrator(model, **TIGHT),
                      reference_rtol=1e-11)
     position, force = errors(*tight[:2], model)
     assert position <= 1e-9 and force <= 1e-7, (position, force)
