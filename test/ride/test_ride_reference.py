@@ -90,9 +90,9 @@ def test_ten_seconds_of_iso_road_within_the_bounds():
     10 s of ISO 8608 class C at 20 m/s, default tolerance: within 1e-6 m and 1e-5 F_t0.
 
     The converged solution is the library's own at tight tolerance (DOP853, rtol 1e-12):
-    the Newton-Euler reference agrees with it to 7e-13 m on the bump above and on 0.25 s
-    of this road (test_short_iso_road_matches_newton_euler, slow), but its Python DAE
-    would need some 40 min for 10 s.
+    the Newton-Euler reference agrees with it to 7e-13 m on the bump above and within
+    1e-9 m on 0.25 s of this road (test_short_iso_road_matches_newton_euler, slow), but
+    its Python DAE would need some 40 min for 10 s.
     """
     model = QuarterCar(CORNER, PARAMETERS)
     road = iso8608_road('C', 20.0, 1)
