@@ -35,6 +35,7 @@
   <test_depend>python3-lxml</test_depend>
   <test_depend>python3-packaging</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pytest-xdist</test_depend>
   <test_depend>python3-scipy</test_depend>
   <test_depend>python3-yourdfpy-pip</test_depend>
   <test_depend>rosgraph_msgs</test_depend>

@@ -49,8 +49,8 @@ setup(
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
     install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml'],
     extras_require={
-        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'scipy',
-                 'yourdfpy'],
+        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'pytest-xdist',
+                 'scipy', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',

@@ -12,19 +12,55 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Test-wide settings and fixtures: Hypothesis derandomised in CI; a DDS domain per test."""
+"""
+Test-wide settings and fixtures.
+
+- ``test/support/`` (the shared harnesses and helpers) is importable by its module names.
+- Hypothesis is derandomised in CI (CI=true).
+- ``domain``: a random ROS_DOMAIN_ID of this worker's share (see helpers.worker_domain_ids).
+- Tests marked ``long`` (soaks, long signal sweeps) run on demand only: with ``--long`` or
+  ``ISCM_LONG=1``; otherwise they are skipped, saying how to run them.
+"""
 
 import os
+import sys
 
 from hypothesis import settings
-from iscm_ros.tools.ros_env import random_domain_id
 import pytest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), 'support'))
+
+from helpers import random_domain_id  # noqa: E402, I100 - importable once support/ is on the path
 
 # Locally every run explores new examples; in CI (CI=true) the examples are fixed so that
 # the same commit always tests the same cases.
 settings.register_profile('ci', derandomize=True, print_blob=True)
 if os.environ.get('CI'):
     settings.load_profile('ci')
+
+#: The reason a ``long`` test gives when it is left out.
+LONG_REASON = 'on demand: run with --long'
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """Add ``--long``: run the on-demand tests (marked ``long``) too."""
+    parser.addoption('--long', action='store_true', default=False,
+                     help='also run the on-demand long tests (marked long; or ISCM_LONG=1)')
+
+
+def long_tests_wanted(config: pytest.Config) -> bool:
+    """Whether this run includes the ``long`` tests (--long or ISCM_LONG=1)."""
+    return config.getoption('--long') or os.environ.get('ISCM_LONG', '') == '1'
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list) -> None:
+    """Skip the tests marked ``long`` unless they are asked for."""
+    if long_tests_wanted(config):
+        return
+    skip = pytest.mark.skip(reason=LONG_REASON)
+    for item in items:
+        if 'long' in item.keywords:
+            item.add_marker(skip)
 
 
 @pytest.fixture

@@ -32,6 +32,7 @@ ROSDEP_KEYS = {
     'packaging': 'python3-packaging',
     'pillow': 'python3-pil',
     'pytest': 'python3-pytest',
+    'pytest-xdist': 'python3-pytest-xdist',
     'pyyaml': 'python3-yaml',
     'scipy': 'python3-scipy',
     'yourdfpy': 'python3-yourdfpy-pip',

@@ -45,8 +45,11 @@ def _local_file(module: str) -> Optional[Path]:
             if path.is_file():
                 return path
         return None
-    path = TEST_ROOT / f'{module}.py'
-    return path if '.' not in module and path.is_file() else None
+    for folder in (TEST_ROOT, TEST_ROOT / 'support'):
+        path = folder / f'{module}.py'
+        if '.' not in module and path.is_file():
+            return path
+    return None
 
 
 def _named_modules(nodes: Iterable[ast.AST], package: str = '') -> set[str]:

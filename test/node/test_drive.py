@@ -17,29 +17,29 @@
 import math
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
+import drive_client
+from drive_client import DRIVE_TOPIC, START_NS, STEP_NS, values
 from helpers import angle_difference
 from iscm_ros.drives import Refusal, sine_motion
 from iscm_ros.kinematics import Geometry, solve_state
 from iscm_ros.node.diagnostics import DRIVE_ACCEPTED_KEY, DRIVE_AGE_KEY, REFUSED_KEY
+from lifecycle_client import change_state
 from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from ros_harness import (get_parameters, Listener, NodeProcess, run_node_to_exit,
                          set_parameters, stamp_ns)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from visualization_msgs.msg import MarkerArray
+from streams import assert_in_order, lost_ticks
 
 pytestmark = pytest.mark.ros
 
 DEFAULT = Geometry()
-#: Samples 10 ms apart: well inside drive.timeout (0.5 s), so the estimator keeps its count.
-STEP_NS = 10_000_000
-START_NS = 1_000 * 1_000_000_000
 NODE_STATUS = 'iscm_node: kinematics'
 JOINT_NAMES = ['crank_joint', 'slider_joint', 'coupler_joint']
+COUPLER_TOPICS = ('coupler_length', 'coupler_velocity', 'coupler_acceleration')
 
 
 def joint_state_node(domain, namespace, **parameters) -> NodeProcess:
@@ -49,75 +49,16 @@ def joint_state_node(domain, namespace, **parameters) -> NodeProcess:
 
 def lossless(namespace: str) -> dict:
     """Return the overrides that make the drive subscription reliable and deep (no drops)."""
-    prefix = f'qos_overrides.{namespace}/drive_joint_states.subscription'
-    return {f'{prefix}.reliability': 'reliable', f'{prefix}.depth': 1000}
+    return drive_client.lossless(f'{namespace}/{DRIVE_TOPIC}')
 
 
-class Driver:
-    """The test's side of drive_joint_states: a publisher and the node's outputs."""
+class Driver(drive_client.Driver):
+    """The test's side of iscm_node's drive_joint_states."""
 
-    def __init__(self, listener: Listener, namespace: str,
-                 input_topic: str = 'drive_joint_states',
-                 float_topics=('coupler_length', 'coupler_velocity', 'coupler_acceleration')
-                 ) -> None:
-        self.listener = listener
-        self.namespace = namespace
-        self.topic = input_topic if input_topic.startswith('/') \
-            else f'{namespace}/{input_topic}'
-        self.publisher = listener.node.create_publisher(
-            JointState, self.topic, QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-        listener.subscribe(f'{namespace}/joint_states', JointState)
-        for topic in float_topics:
-            listener.subscribe(f'{namespace}/{topic}', Float64)
-        listener.subscribe(f'{namespace}/mechanism_markers', MarkerArray)
-        listener.subscribe('/diagnostics', DiagnosticArray)
-        assert listener.wait_for(lambda: self.publisher.get_subscription_count() > 0), \
-            'the node never subscribed to the drive topic'
-        assert listener.wait_for(
-            lambda: listener.node.count_publishers(f'{namespace}/joint_states') > 0)
-        time.sleep(0.3)  # let the listener's subscriptions match the node's publishers
-
-    def outputs(self, topic: str = 'joint_states') -> list:
-        return self.listener.received(f'{self.namespace}/{topic}')
-
-    def send(self, stamp: int, names, positions, velocities=()) -> None:
-        message = JointState(name=list(names), position=[float(p) for p in positions],
-                             velocity=[float(v) for v in velocities])
-        message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-        self.publisher.publish(message)
-
-    def send_and_receive(self, stamp: int, names, positions, velocities=()):
-        """Send one sample; return the joint_states it produced (fails on none)."""
-        count = len(self.outputs())
-        self.send(stamp, names, positions, velocities)
-        assert self.listener.wait_for(lambda: len(self.outputs()) > count, 5.0), \
-            f'no output for the sample at {stamp} ns'
-        return self.outputs()[count]
-
-    def status(self) -> DiagnosticStatus:
-        """Return the node's latest diagnostics status."""
-        for array in reversed(self.listener.received('/diagnostics')):
-            for status in array.status:
-                if status.name == NODE_STATUS \
-                        and status.hardware_id == f'{self.namespace}/iscm_node':
-                    return status
-        return None
-
-    def wait_for_status(self, condition, timeout: float = 5.0) -> DiagnosticStatus:
-        found = []
-
-        def check() -> bool:
-            status = self.status()
-            if status is not None and condition(status):
-                found.append(status)
-                return True
-            return False
-        assert self.listener.wait_for(check, timeout), f'diagnostics: {self.status()}'
-        return found[0]
-
-
-def values(status: DiagnosticStatus) -> dict:
-    return {value.key: value.value for value in status.values}
+    def __init__(self, listener: Listener, namespace: str, input_topic: str = DRIVE_TOPIC,
+                 float_topics=COUPLER_TOPICS) -> None:
+        super().__init__(listener, namespace, 'iscm_node', NODE_STATUS, float_topics,
+                         input_topic)
 
 
 def assert_state(message, expected, tolerance: float = 1e-9) -> None:
@@ -145,11 +86,11 @@ def test_forward_crank_joint_reproduces_solve_state(domain):
         estimated = [driver.send_and_receive(base + k * STEP_NS, ['other', 'crank_joint'],
                                              [7.0, angle])
                      for k, angle in enumerate(angles)]
-        time.sleep(0.2)
-        floats = {topic: [m.data for m in driver.outputs(topic)]
-                  for topic in ('coupler_length', 'coupler_velocity', 'coupler_acceleration')}
+        n = len(angles)
+        driver.wait_for_counts({'coupler_length': 2 * n, 'coupler_velocity': 2 * n - 1,
+                                'coupler_acceleration': 2 * n - 3})
+        floats = {topic: [m.data for m in driver.outputs(topic)] for topic in COUPLER_TOPICS}
         markers = driver.outputs('mechanism_markers')
-    n = len(angles)
     for k, (message, angle) in enumerate(zip(with_velocity, angles)):
         assert stamp_ns(message) == START_NS + k * STEP_NS  # the input's stamp
         assert list(message.name) == JOINT_NAMES
@@ -224,9 +165,8 @@ def test_every_refusal_is_counted_and_nothing_published(domain):
         driver.send(START_NS + 8 * STEP_NS, coupler, [math.nan])
         driver.wait_for_status(
             lambda s: values(s).get(REFUSED_KEY.format('not_finite')) == '3')
-        time.sleep(0.2)
-        published = {topic: len(driver.outputs(topic))
-                     for topic in ('joint_states', 'coupler_length', 'coupler_velocity')}
+        published = driver.wait_for_counts(
+            {'joint_states': 2, 'coupler_length': 2, 'coupler_velocity': 1})
         node.stop()
     assert [stamp_ns(first), stamp_ns(last)] == [START_NS, START_NS + 7 * STEP_NS]
     assert published == {'joint_states': 2, 'coupler_length': 2, 'coupler_velocity': 1}
@@ -252,7 +192,7 @@ def test_out_of_order_and_duplicate_stamps_are_dropped(domain):
         for stamp in stamps:
             driver.send(START_NS + stamp * STEP_NS, ['crank_joint'], [0.01 * stamp])
         driver.wait_for_status(lambda s: values(s).get(DRIVE_ACCEPTED_KEY) == '5')
-        time.sleep(0.2)
+        driver.wait_for_counts({'joint_states': 5})
         messages = driver.outputs()
         status = values(driver.status())
     assert [(stamp_ns(m) - START_NS) // STEP_NS for m in messages] == [1, 2, 3, 5, 6]
@@ -363,10 +303,11 @@ def test_timeout_reaches_warn_then_error(domain):
     with Listener(domain) as listener, joint_state_node(domain, namespace,
                                                         **{'drive.timeout': timeout}):
         driver = Driver(listener, namespace)
-        stamp = START_NS
-        deadline = time.monotonic() + 5.0
+        stamp, sent = START_NS, set()
+        deadline = time.monotonic() + 20.0
         while time.monotonic() < deadline:  # feed until the diagnostics say OK
             stamp += STEP_NS
+            sent.add(stamp)
             driver.send(stamp, ['crank_joint'], [1e-3 * (stamp - START_NS) / STEP_NS])
             time.sleep(0.02)
             status = driver.status()
@@ -374,25 +315,15 @@ def test_timeout_reaches_warn_then_error(domain):
                     and values(status)[DRIVE_ACCEPTED_KEY] != '0':
                 break
         assert status.level == DiagnosticStatus.OK, status
-        listener.clear()
-        warn = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.WARN, 3.0)
-        error = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.ERROR, 4.0)
+        warn = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.WARN)
+        error = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.ERROR)
     assert 'last input' in warn.message and 'drive.timeout = 0.6 s' in warn.message
     assert timeout < float(values(warn)[DRIVE_AGE_KEY]) <= 3 * timeout
     assert float(values(error)[DRIVE_AGE_KEY]) > 3 * timeout
     assert 'last input' in error.message
-    assert len(driver.outputs()) == 0  # nothing extrapolated meanwhile
-
-
-def _change_state(listener: Listener, node: str, transition: int) -> bool:
-    client = listener.node.create_client(ChangeState, f'{node}/change_state')
-    try:
-        assert client.wait_for_service(timeout_sec=10.0)
-        future = client.call_async(ChangeState.Request(transition=Transition(id=transition)))
-        assert listener.wait_for(future.done, 10.0)
-        return future.result().success
-    finally:
-        listener.node.destroy_client(client)
+    # Nothing extrapolated meanwhile: every output is one of the inputs, once.
+    stamps = [stamp_ns(m) for m in driver.outputs()]
+    assert set(stamps) <= sent and len(set(stamps)) == len(stamps), sorted(set(stamps) - sent)
 
 
 def test_managed_node_follows_only_while_active(domain):
@@ -401,19 +332,19 @@ def test_managed_node_follows_only_while_active(domain):
     topic = f'{namespace}/drive_joint_states'
     with Listener(domain) as listener, joint_state_node(domain, namespace, managed=True):
         graph = listener.node
-        assert _change_state(listener, node_name, Transition.TRANSITION_CONFIGURE)
+        assert change_state(listener, node_name, Transition.TRANSITION_CONFIGURE)
         time.sleep(0.5)
         assert graph.count_subscribers(topic) == 0  # configured, not active: no input
-        assert _change_state(listener, node_name, Transition.TRANSITION_ACTIVATE)
+        assert change_state(listener, node_name, Transition.TRANSITION_ACTIVATE)
         driver = Driver(listener, namespace)
         message = driver.send_and_receive(START_NS, ['crank_joint'], [0.5])
-        assert _change_state(listener, node_name, Transition.TRANSITION_DEACTIVATE)
+        assert change_state(listener, node_name, Transition.TRANSITION_DEACTIVATE)
         assert listener.wait_for(lambda: graph.count_subscribers(topic) == 0)
         driver.send(START_NS + STEP_NS, ['crank_joint'], [0.51])
         time.sleep(0.5)
         inactive = len(driver.outputs())
         # Activation starts a fresh drive: an earlier stamp is accepted again.
-        assert _change_state(listener, node_name, Transition.TRANSITION_ACTIVATE)
+        assert change_state(listener, node_name, Transition.TRANSITION_ACTIVATE)
         assert listener.wait_for(lambda: driver.publisher.get_subscription_count() > 0)
         again = driver.send_and_receive(START_NS - STEP_NS, ['crank_joint'], [0.52])
     assert_state(message, solve_state(DEFAULT, 0.5))
@@ -466,18 +397,12 @@ def test_oscillate_matches_sine_motion(domain):
         assert angle_difference(message.position[0], angle) == pytest.approx(0.0, abs=1e-9)
         assert message.velocity[0] == pytest.approx(velocity, abs=1e-9)
         assert_state(message, solve_state(DEFAULT, angle, velocity, acceleration))
-    # alpha2 is in the coupler acceleration: the same ticks as joint_states, in order.
-    # Float64 carries no stamp: align the streams where they agree best over 50 ticks.
+    # alpha2 is in the coupler acceleration: the same ticks as joint_states, in order (a
+    # value may miss its JointState only where the listener lost one).
     series = [solve_state(DEFAULT, *motion).coupler_acceleration for motion in crank]
-    window = 50
-    assert len(accelerations) >= window + 5
-
-    def mismatch(start: int) -> float:
-        return max(abs(a - b) for a, b in zip(accelerations[:window], series[start:]))
-    start = min(range(len(series) - window), key=mismatch)
-    overlap = min(len(accelerations), len(series) - start)
-    assert accelerations[:overlap] == pytest.approx(series[start:start + overlap], rel=1e-7,
-                                                    abs=1e-9)
+    lost = lost_ticks([stamp_ns(m) for m in messages], 10_000_000)
+    assert_in_order(series, accelerations, lost, 50, tolerance=1e-9, rel=1e-7,
+                    label='coupler_acceleration')
 
 
 def test_oscillate_follows_sim_time_exactly(domain):
@@ -490,19 +415,32 @@ def test_oscillate_follows_sim_time_exactly(domain):
     with Listener(domain) as listener, NodeProcess(domain, namespace=namespace, parameters={
             'drive.mode': 'oscillate', 'drive.offset': offset, 'drive.amplitude': amplitude,
             'drive.frequency': frequency, 'use_sim_time': True}):
-        listener.subscribe(topic, JointState)
+        subscription = listener.subscribe(topic, JointState)
         clock = listener.node.create_publisher(Clock, '/clock', QoSProfile(depth=10))
-        assert listener.wait_for(lambda: listener.node.count_publishers(topic) > 0)
-        time.sleep(0.5)  # matched before the first tick: the first sample is received
-        for step in range(60):
+        # Both matched before the first /clock: the first tick is received.
+        assert listener.wait_for(lambda: subscription.get_publisher_count() > 0)
+        assert listener.wait_for(lambda: clock.get_subscription_count() > 0)
+        # Step the clock until 40 samples arrived (a tick the listener lost costs a step).
+        step, deadline = 0, time.monotonic() + 30.0
+        while len(listener.received(topic)) < 40 and time.monotonic() < deadline:
             sim_ns = 500 * 1_000_000_000 + step * 50_000_000
             clock.publish(Clock(clock=Time(sec=sim_ns // 1_000_000_000,
                                            nanosec=sim_ns % 1_000_000_000)))
+            step += 1
             time.sleep(0.01)
         messages = listener.wait_for_messages(topic, 40)
-    start = stamp_ns(messages[0])
-    assert start >= 500 * 1_000_000_000
-    assert messages[0].position[0] == pytest.approx(offset, abs=1e-12)  # phase 0 at start
+    # The sine starts (phase 0) at the node's first tick: a /clock time.  The listener may
+    # have lost that tick's message on a loaded host (the writer not matched yet): then the
+    # start is the earliest clock time before the first received stamp that fits it.
+    first = stamp_ns(messages[0])
+    assert first >= 500 * 1_000_000_000 and (first - 500 * 1_000_000_000) % 50_000_000 == 0
+    starts = [begin for begin in range(500 * 1_000_000_000, first + 1, 50_000_000)
+              if abs(angle_difference(messages[0].position[0], sine_motion(
+                  offset, amplitude, frequency, (first - begin) * 1e-9)[0])) <= 1e-9]
+    assert starts, f'the first sample received ({first} ns) fits no start of the sine'
+    start = starts[0]
+    if start == first:
+        assert messages[0].position[0] == pytest.approx(offset, abs=1e-12)  # phase 0
     for message in messages:
         assert (stamp_ns(message) - start) % 50_000_000 == 0  # the simulated times
         angle, velocity, _ = sine_motion(offset, amplitude, frequency,
@@ -532,46 +470,6 @@ def test_oscillate_frequency_change_keeps_the_phase_continuous(domain):
         # No jump: theta2 moves at most by the larger |omega2| times dt.
         assert abs(angle_difference(later.position[0], earlier.position[0])) \
             <= fast * dt + 1e-9
-
-
-def test_a_flood_keeps_memory_flat_and_the_node_answering(domain):
-    """10 kHz of input for 4 s: the newest sample wins, memory and service stay."""
-    namespace = '/flood'
-    with Listener(domain) as listener, joint_state_node(domain, namespace) as node:
-        driver = Driver(listener, namespace, float_topics=())
-        stamp = START_NS
-        rss = []
-        begin = time.monotonic()
-        next_sample = begin
-        sent = 0
-        while time.monotonic() - begin < 4.0:
-            stamp += 100_000
-            driver.send(stamp, ['crank_joint'], [math.sin(1e-9 * (stamp - START_NS))])
-            sent += 1
-            elapsed = time.monotonic() - begin
-            if elapsed >= 1.0 + len(rss):  # 1 s of warm-up, then once a second
-                rss.append(_rss_kib(node.process.pid))
-            next_sample += 1e-4
-            pause = next_sample - time.monotonic()
-            if pause > 0:
-                time.sleep(pause)
-        answer = get_parameters(listener, f'{namespace}/iscm_node', ['drive.mode'],
-                                timeout=2.0)
-        published = len(driver.outputs())
-    assert sent > 10_000
-    assert answer == {'drive.mode': 'joint_state'}
-    assert published > 100
-    print(f'flood: sent {sent} samples in 4 s, {published} states received, '
-          f'node RSS {rss} KiB')
-    assert max(rss) - rss[0] <= 2048, rss
-
-
-def _rss_kib(pid: int) -> int:
-    with open(f'/proc/{pid}/status', encoding='ascii') as status:
-        for line in status:
-            if line.startswith('VmRSS:'):
-                return int(line.split()[1])
-    raise RuntimeError(f'no VmRSS for process {pid}')
 
 
 @pytest.mark.parametrize('age, level', [(0.4, DiagnosticStatus.OK), (0.6, DiagnosticStatus.WARN),

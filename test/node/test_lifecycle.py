@@ -21,14 +21,12 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import angle_difference
 from iscm_ros.node.iscm_node import IscmNode
-from lifecycle_client import assert_silent, change_state, get_state, wait_for_lifecycle_status
+from lifecycle_client import (assert_silent, change_state,
+                              check_a_failed_activation_goes_to_error_processing, get_state,
+                              transition, wait_for_lifecycle_status, wait_until_quiet)
 from lifecycle_msgs.msg import Transition
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.lifecycle import TransitionCallbackReturn
-from rclpy.parameter import Parameter
-from ros_harness import Listener, NodeProcess, random_domain_id, set_parameters, stamp_ns
+from ros_harness import Listener, NodeProcess, set_parameters, stamp_ns
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
@@ -58,20 +56,15 @@ def test_every_transition_and_a_continuous_resume(domain):
         assert wait_for_lifecycle_status(listener, 'unconfigured').level == DiagnosticStatus.OK
         assert_silent(listener, STATE_TOPICS, PAUSE)
 
-        assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
-        assert get_state(listener, NODE) == 'inactive'
-        assert wait_for_lifecycle_status(listener, 'inactive').level == DiagnosticStatus.OK
+        transition(listener, NODE, Transition.TRANSITION_CONFIGURE, 'inactive')
         assert_silent(listener, STATE_TOPICS, PAUSE)
 
-        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
-        assert get_state(listener, NODE) == 'active'
+        transition(listener, NODE, Transition.TRANSITION_ACTIVATE, 'active')
         assert len(listener.wait_for_messages('/joint_states', 50)) >= 50
         assert listener.wait_for_messages('/mechanism_markers', 1)
-        assert wait_for_lifecycle_status(listener, 'active').level == DiagnosticStatus.OK
 
-        assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
-        assert get_state(listener, NODE) == 'inactive'
-        time.sleep(0.3)
+        transition(listener, NODE, Transition.TRANSITION_DEACTIVATE, 'inactive')
+        wait_until_quiet(listener, STATE_TOPICS)  # the last sample published has landed
         last = listener.received('/joint_states')[-1]
         assert_silent(listener, STATE_TOPICS, PAUSE)
         # A runtime set while inactive applies from the frozen angle on.
@@ -97,9 +90,7 @@ def test_every_transition_and_a_continuous_resume(domain):
             assert step == pytest.approx(velocity * dt, abs=1e-9)
 
         assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
-        assert change_state(listener, NODE, Transition.TRANSITION_CLEANUP)
-        assert get_state(listener, NODE) == 'unconfigured'
-        assert wait_for_lifecycle_status(listener, 'unconfigured').level == DiagnosticStatus.OK
+        transition(listener, NODE, Transition.TRANSITION_CLEANUP, 'unconfigured')
         assert_silent(listener, STATE_TOPICS, PAUSE)
 
         # Configured again from scratch: the publishers come back.
@@ -108,9 +99,7 @@ def test_every_transition_and_a_continuous_resume(domain):
         listener.clear()
         assert listener.wait_for_messages('/joint_states', 10)
 
-        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVE_SHUTDOWN)
-        assert get_state(listener, NODE) == 'finalized'
-        assert wait_for_lifecycle_status(listener, 'finalized').level == DiagnosticStatus.OK
+        transition(listener, NODE, Transition.TRANSITION_ACTIVE_SHUTDOWN, 'finalized')
         assert_silent(listener, STATE_TOPICS, PAUSE)
         assert node.process.poll() is None
         status, _ = node.stop(signal.SIGINT)
@@ -164,32 +153,6 @@ def test_an_unmanaged_node_has_no_lifecycle_services(domain):
         assert listener.wait_for_messages('/joint_states', 5)
 
 
-def test_an_exception_in_a_transition_goes_to_error_processing(monkeypatch, capfd):
+def test_an_exception_in_a_transition_goes_to_error_processing(domain, monkeypatch, capfd):
     # In this process: a transition can only be made to raise from inside.
-    context = Context()
-    rclpy.init(context=context, domain_id=random_domain_id(),
-               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    node = IscmNode(context=context, parameter_overrides=[Parameter('managed', value=True)])
-    try:
-        assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
-
-        def failing() -> None:
-            raise RuntimeError('timer refused')
-
-        monkeypatch.setattr(node, '_start_ticks', failing)
-        assert node.trigger_activate() == TransitionCallbackReturn.ERROR
-        # on_error released the outputs and went back to unconfigured.
-        assert node.lifecycle_state == 'unconfigured'
-        assert node.config is None
-        assert not [p for p in node.publishers if p.topic_name.endswith('/joint_states')]
-        monkeypatch.undo()
-        assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
-        assert node.trigger_activate() == TransitionCallbackReturn.SUCCESS
-        assert node.lifecycle_state == 'active'
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-    errors = capfd.readouterr().err
-    assert 'activate failed: RuntimeError: timer refused' in errors
-    assert 'error processing after a failed transition from inactive' in errors
-    assert 'Traceback' not in errors
+    check_a_failed_activation_goes_to_error_processing(IscmNode, domain, monkeypatch, capfd)

@@ -21,32 +21,32 @@ drive_joint_states) reproduces its outputs, sample for sample, through the lower
 the input timeout reaches ERROR; every publisher takes QoS overrides.
 """
 
+import bisect
 import math
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticStatus
+import drive_client
+from drive_client import lossless, START_NS, STEP_NS, values
 from iscm_ros.drives import RateEstimator, Refusal
-from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES
+from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
+                                MACPHERSON_NODE_NAME)
 from iscm_ros.node.diagnostics import DRIVE_ACCEPTED_KEY, DRIVE_AGE_KEY, REFUSED_KEY
 from lifecycle_client import change_state
 from lifecycle_msgs.msg import Transition
 from macpherson_harness import (assert_floats_are_the_library, CONFIG, corner_node, executable,
-                                file_config, matched_in_order, matches_corner, MAX_MISSES,
-                                subscribe_all)
+                                file_config, matches_corner, subscribe_all)
 import pytest
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import ReliabilityPolicy
 from ros_harness import get_parameters, Listener, run_node_to_exit, stamp_ns
 from sensor_msgs.msg import JointState
-from visualization_msgs.msg import MarkerArray
+from streams import assert_in_order, lost_ticks, median_period
 
 pytestmark = pytest.mark.ros
 
 CORNER = file_config(CONFIG).corner
 DESIGN_CAMBER = CORNER.state(0.0).camber_angle
 LOWER_ARM, _, STRUT = MACPHERSON_JOINT_NAMES
-#: Samples 10 ms apart: well inside drive.timeout (0.5 s), so the estimator keeps its count.
-STEP_NS = 10_000_000
-START_NS = 1_000 * 1_000_000_000
 STATUS_NAME = 'macpherson_node: corner kinematics'
 
 
@@ -55,71 +55,12 @@ def drive_node(domain, namespace, joint=LOWER_ARM, remaps=None, **parameters):
     return corner_node(domain, namespace=namespace, parameters=parameters, remaps=remaps)
 
 
-def lossless(topic: str) -> dict:
-    """Return the overrides that make the drive subscription of ``topic`` reliable, deep."""
-    prefix = f'qos_overrides.{topic}.subscription'
-    return {f'{prefix}.reliability': 'reliable', f'{prefix}.depth': 1000}
-
-
-def values(status: DiagnosticStatus) -> dict:
-    return {value.key: value.value for value in status.values}
-
-
-class Driver:
+class Driver(drive_client.Driver):
     """The test's side of one driven corner: a publisher on its input and its outputs."""
 
     def __init__(self, listener: Listener, namespace: str) -> None:
-        self.listener = listener
-        self.namespace = namespace
-        self.publisher = listener.node.create_publisher(
-            JointState, f'{namespace}/drive_joint_states',
-            QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-        subscribe_all(listener, namespace)
-        listener.subscribe(f'{namespace}/mechanism_markers', MarkerArray)
-        listener.subscribe('/diagnostics', DiagnosticArray)
-        assert listener.wait_for(lambda: self.publisher.get_subscription_count() > 0), \
-            'the node never subscribed to drive_joint_states'
-        assert listener.wait_for(
-            lambda: listener.node.count_publishers(f'{namespace}/joint_states') > 0)
-        time.sleep(0.3)  # let the listener's subscriptions match the node's publishers
-
-    def outputs(self, topic: str = 'joint_states') -> list:
-        return self.listener.received(f'{self.namespace}/{topic}')
-
-    def send(self, stamp: int, names, positions, velocities=()) -> None:
-        message = JointState(name=list(names), position=[float(p) for p in positions],
-                             velocity=[float(v) for v in velocities])
-        message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
-        self.publisher.publish(message)
-
-    def send_and_receive(self, stamp: int, names, positions, velocities=()):
-        """Send one sample; return the joint_states it produced (fails on none)."""
-        count = len(self.outputs())
-        self.send(stamp, names, positions, velocities)
-        assert self.listener.wait_for(lambda: len(self.outputs()) > count, 5.0), \
-            f'no output for the sample at {stamp} ns'
-        return self.outputs()[count]
-
-    def status(self):
-        """Return the latest diagnostics status of the node (None before the first)."""
-        for array in reversed(self.listener.received('/diagnostics')):
-            for status in array.status:
-                if status.name == STATUS_NAME \
-                        and status.hardware_id == f'{self.namespace}/macpherson_node':
-                    return status
-        return None
-
-    def wait_for_status(self, condition, timeout: float = 5.0) -> DiagnosticStatus:
-        found = []
-
-        def check() -> bool:
-            status = self.status()
-            if status is not None and condition(status):
-                found.append(status)
-                return True
-            return False
-        assert self.listener.wait_for(check, timeout), f'diagnostics: {self.status()}'
-        return found[0]
+        super().__init__(listener, namespace, MACPHERSON_NODE_NAME, STATUS_NAME,
+                         MACPHERSON_FLOAT_TOPICS)
 
 
 def assert_same_sample(got: JointState, want: JointState) -> None:
@@ -147,34 +88,45 @@ def test_following_the_shaker_reproduces_its_samples(domain, joint):
             for namespace in ('/shaker', follower)
             for topic in ('joint_states',) + MACPHERSON_FLOAT_TOPICS), 20.0)
         listener.clear()
-        assert listener.wait_for_messages(f'{follower}/joint_states', 150, timeout=20.0)
+
+        def matched() -> int:  # outputs whose input the listener saw too
+            inputs = {stamp_ns(m) for m in listener.received('/shaker/joint_states')}
+            return sum(stamp_ns(m) in inputs
+                       for m in listener.received(f'{follower}/joint_states'))
+        assert listener.wait_for(lambda: matched() >= 150, 60.0), matched()
         remapped_away = listener.node.count_subscribers(f'{follower}/drive_joint_states')
         # Declared, so named right: the override is the remapped topic's.
         declared = get_parameters(listener, f'{follower}/macpherson_node', list(lossless(source)))
         assert node.stop()[0] == 0
         assert shaker.stop()[0] == 0
         listener.wait_for(lambda: False, 0.5)  # the last messages land
-        clock = {stamp_ns(m): m for m in listener.received('/shaker/joint_states')}
+        inputs = listener.received('/shaker/joint_states')
         followed = listener.received(f'{follower}/joint_states')
         floats = {topic: [m.data for m in listener.received(f'{follower}/{topic}')]
                   for topic in MACPHERSON_FLOAT_TOPICS}
-        clock_travel = [m.data for m in listener.received('/shaker/wheel_travel')]
     assert remapped_away == 0 and declared == lossless(source)
-    matched = [(m, clock[stamp_ns(m)]) for m in followed if stamp_ns(m) in clock]
-    assert len(matched) >= 140 and len(matched) >= len(followed) - 10
-    for got, want in matched:
-        assert_same_sample(got, want)
+    clock = {stamp_ns(m): m for m in inputs}
+    for got in followed:
+        if stamp_ns(got) in clock:
+            assert_same_sample(got, clock[stamp_ns(got)])
         assert matches_corner(got, CORNER, DESIGN_CAMBER, tolerance=1e-9)
-    # The stamps are the inputs': one output per input, none resampled.
+    # The stamps are the inputs': one output per input, none resampled.  An output whose
+    # input the listener did not see must sit where it lost a shaker sample (a gap).
     stamps = [stamp_ns(m) for m in followed]
     assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
+    input_stamps = sorted(clock)
+    period = median_period(input_stamps)
+    for stamp in stamps:
+        if stamp not in clock and input_stamps[0] < stamp < input_stamps[-1]:
+            after = bisect.bisect(input_stamps, stamp)
+            gap = (input_stamps[after] - input_stamps[after - 1]) * 1e-9
+            assert gap > 1.5 * period, f'output at {stamp} ns between two adjacent inputs'
     assert_floats_are_the_library(floats, followed, CORNER)
-    # Lossless input: the two wheel-travel streams are the same samples, in the same order,
-    # one of them starting later (the follower's first inputs, or the listener's
-    # subscription); a loaded listener may lose the odd message of either.
-    travel = floats['wheel_travel']
-    matched = matched_in_order(clock_travel, travel, tolerance=1e-9)
-    assert matched >= 100 and matched >= len(travel) - MAX_MISSES, (matched, len(travel))
+    # Lossless input: the follower's wheel travels are the shaker's samples, in order, one
+    # of them starting later; only those whose shaker sample the listener lost may differ.
+    assert_in_order([CORNER.state(m.position[0]).wheel_travel for m in inputs],
+                    floats['wheel_travel'], lost_ticks(input_stamps, period * 1e9), 100,
+                    tolerance=1e-9, label='wheel_travel')
 
 
 @pytest.mark.parametrize('joint, index', [(LOWER_ARM, 0), (STRUT, 2)])
@@ -189,7 +141,8 @@ def test_velocities_are_published_only_once_estimated(domain, joint, index):
         messages = [driver.send_and_receive(START_NS + k * STEP_NS, ['other', joint],
                                             [7.0, position])
                     for k, position in enumerate(inputs)]
-        time.sleep(0.3)
+        driver.wait_for_counts({'wheel_travel': len(inputs),
+                                'strut_velocity': len(inputs) - 1})
         strut_velocities = [m.data for m in driver.outputs('strut_velocity')]
         travels_out = [m.data for m in driver.outputs('wheel_travel')]
     assert len(messages[0].velocity) == 0  # one sample knows no rate
@@ -237,9 +190,8 @@ def test_every_refusal_is_counted_and_nothing_published(domain):
             driver.send(stamp, names, positions, velocities)
         last = driver.send_and_receive(START_NS + 7 * STEP_NS, strut, [middle + 1e-4])
         status = driver.wait_for_status(lambda s: values(s).get(DRIVE_ACCEPTED_KEY) == '2')
-        time.sleep(0.2)
-        published = {topic: len(driver.outputs(topic))
-                     for topic in ('joint_states', 'wheel_travel', 'strut_velocity')}
+        published = driver.wait_for_counts(
+            {'joint_states': 2, 'wheel_travel': 2, 'strut_velocity': 1})
         node.stop()
     assert [stamp_ns(first), stamp_ns(last)] == [START_NS, START_NS + 7 * STEP_NS]
     assert published == {'joint_states': 2, 'wheel_travel': 2, 'strut_velocity': 1}
@@ -260,10 +212,11 @@ def test_timeout_reaches_warn_then_error(domain):
     with Listener(domain) as listener, drive_node(domain, namespace,
                                                   **{'drive.timeout': timeout}):
         driver = Driver(listener, namespace)
-        stamp = START_NS
-        deadline = time.monotonic() + 5.0
+        stamp, sent = START_NS, set()
+        deadline = time.monotonic() + 20.0
         while time.monotonic() < deadline:  # feed until the diagnostics say OK
             stamp += STEP_NS
+            sent.add(stamp)
             driver.send(stamp, [LOWER_ARM], [1e-4 * (stamp - START_NS) / STEP_NS])
             time.sleep(0.02)
             status = driver.status()
@@ -271,13 +224,14 @@ def test_timeout_reaches_warn_then_error(domain):
                     and values(status)[DRIVE_ACCEPTED_KEY] != '0':
                 break
         assert status.level == DiagnosticStatus.OK, status
-        listener.clear()
-        warn = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.WARN, 3.0)
-        error = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.ERROR, 4.0)
+        warn = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.WARN)
+        error = driver.wait_for_status(lambda s: s.level == DiagnosticStatus.ERROR)
     assert 'last input' in warn.message and 'drive.timeout = 0.6 s' in warn.message
     assert timeout < float(values(warn)[DRIVE_AGE_KEY]) <= 3 * timeout
     assert float(values(error)[DRIVE_AGE_KEY]) > 3 * timeout
-    assert len(driver.outputs()) == 0  # nothing extrapolated meanwhile
+    # Nothing extrapolated meanwhile: every output is one of the inputs, once.
+    stamps = [stamp_ns(m) for m in driver.outputs()]
+    assert set(stamps) <= sent and len(set(stamps)) == len(stamps), sorted(set(stamps) - sent)
 
 
 def test_qos_overrides_reach_every_publisher_and_the_input(domain):

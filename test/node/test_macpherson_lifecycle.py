@@ -22,17 +22,15 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from helpers import angle_difference
 from iscm_ros.node.macpherson_node import MacPhersonNode
-from lifecycle_client import (assert_silent, change_state, get_state, has_lifecycle_services,
-                              wait_for_lifecycle_status)
+from lifecycle_client import (assert_silent, change_state,
+                              check_a_failed_activation_goes_to_error_processing, get_state,
+                              has_lifecycle_services, transition, wait_for_lifecycle_status,
+                              wait_until_quiet)
 from lifecycle_msgs.msg import Transition
 from macpherson_harness import (assert_joint_states_are_the_corner_on_the_shaker, CONFIG,
                                 corner_node, file_config, shaker_phase)
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.lifecycle import TransitionCallbackReturn
-from rclpy.parameter import Parameter
-from ros_harness import Listener, random_domain_id, set_parameters, stamp_ns
+from ros_harness import Listener, set_parameters, stamp_ns
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from visualization_msgs.msg import MarkerArray
@@ -73,21 +71,16 @@ def test_every_transition_and_a_continuous_resume(domain):
         assert wait_for_status(listener, 'unconfigured').level == DiagnosticStatus.OK
         assert_silent(listener, STATE_TOPICS, PAUSE)
 
-        assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
-        assert get_state(listener, NODE) == 'inactive'
-        assert wait_for_status(listener, 'inactive').level == DiagnosticStatus.OK
+        transition(listener, NODE, Transition.TRANSITION_CONFIGURE, 'inactive', NODE)
         assert_silent(listener, STATE_TOPICS, PAUSE)
 
-        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
-        assert get_state(listener, NODE) == 'active'
+        transition(listener, NODE, Transition.TRANSITION_ACTIVATE, 'active', NODE)
         before = listener.wait_for_messages(f'{NAMESPACE}/joint_states', 50)
         assert len(before) >= 50
         assert listener.wait_for_messages(f'{NAMESPACE}/mechanism_markers', 1)
-        assert wait_for_status(listener, 'active').level == DiagnosticStatus.OK
 
-        assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
-        assert get_state(listener, NODE) == 'inactive'
-        time.sleep(0.3)
+        transition(listener, NODE, Transition.TRANSITION_DEACTIVATE, 'inactive', NODE)
+        wait_until_quiet(listener, STATE_TOPICS)  # the last sample published has landed
         active = listener.received(f'{NAMESPACE}/joint_states')
         last = active[-1]
         assert_silent(listener, STATE_TOPICS, PAUSE)
@@ -113,9 +106,7 @@ def test_every_transition_and_a_continuous_resume(domain):
         assert_joint_states_are_the_corner_on_the_shaker(resumed, corner, faster)
 
         assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
-        assert change_state(listener, NODE, Transition.TRANSITION_CLEANUP)
-        assert get_state(listener, NODE) == 'unconfigured'
-        assert wait_for_status(listener, 'unconfigured').level == DiagnosticStatus.OK
+        transition(listener, NODE, Transition.TRANSITION_CLEANUP, 'unconfigured', NODE)
         assert_silent(listener, STATE_TOPICS, PAUSE)
 
         # Configured again from scratch: the publishers come back.
@@ -124,9 +115,7 @@ def test_every_transition_and_a_continuous_resume(domain):
         listener.clear()
         assert listener.wait_for_messages(f'{NAMESPACE}/joint_states', 10)
 
-        assert change_state(listener, NODE, Transition.TRANSITION_ACTIVE_SHUTDOWN)
-        assert get_state(listener, NODE) == 'finalized'
-        assert wait_for_status(listener, 'finalized').level == DiagnosticStatus.OK
+        transition(listener, NODE, Transition.TRANSITION_ACTIVE_SHUTDOWN, 'finalized', NODE)
         assert_silent(listener, STATE_TOPICS, PAUSE)
         assert node.process.poll() is None
         status, _ = node.stop(signal.SIGINT)
@@ -178,33 +167,7 @@ def test_an_unmanaged_node_has_no_lifecycle_services(domain):
         assert listener.wait_for_messages(f'{NAMESPACE}/joint_states', 5)
 
 
-def test_an_exception_in_a_transition_goes_to_error_processing(monkeypatch, capfd):
+def test_an_exception_in_a_transition_goes_to_error_processing(domain, monkeypatch, capfd):
     # In this process: a transition can only be made to raise from inside.
-    context = Context()
-    rclpy.init(context=context, domain_id=random_domain_id(),
-               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-    node = MacPhersonNode(context=context,
-                          parameter_overrides=[Parameter('managed', value=True)])
-    try:
-        assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
-
-        def failing() -> None:
-            raise RuntimeError('timer refused')
-
-        monkeypatch.setattr(node, '_start_ticks', failing)
-        assert node.trigger_activate() == TransitionCallbackReturn.ERROR
-        # on_error released the outputs and went back to unconfigured.
-        assert node.lifecycle_state == 'unconfigured'
-        assert node.config is None
-        assert not [p for p in node.publishers if p.topic_name.endswith('/joint_states')]
-        monkeypatch.undo()
-        assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
-        assert node.trigger_activate() == TransitionCallbackReturn.SUCCESS
-        assert node.lifecycle_state == 'active'
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-    errors = capfd.readouterr().err
-    assert 'activate failed: RuntimeError: timer refused' in errors
-    assert 'error processing after a failed transition from inactive' in errors
-    assert 'Traceback' not in errors
+    check_a_failed_activation_goes_to_error_processing(MacPhersonNode, domain, monkeypatch,
+                                                       capfd)

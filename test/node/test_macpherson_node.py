@@ -16,6 +16,7 @@
 
 import math
 import os
+import time
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -262,14 +263,19 @@ def test_sim_time_drives_the_shaker_exactly(domain):
     start_ns, step_ns = 1000 * 1_000_000_000, 50_000_000
     with Listener(domain) as listener, corner_node(
             domain, namespace='/sim', parameters={'use_sim_time': True}) as node:
-        listener.subscribe('/sim/joint_states', JointState)
+        subscription = listener.subscribe('/sim/joint_states', JointState)
         clock = listener.node.create_publisher(Clock, '/clock', QoSProfile(depth=10))
+        assert listener.wait_for(lambda: subscription.get_publisher_count() > 0)
+        assert listener.wait_for(lambda: clock.get_subscription_count() > 0)
         # No /clock yet: nothing is published.
         assert not listener.wait_for(lambda: listener.received('/sim/joint_states'), 3.0)
-        for step in range(300):
+        # Step the clock until 50 samples arrived (a tick the listener lost costs a step).
+        step, deadline = 0, time.monotonic() + 30.0
+        while len(listener.received('/sim/joint_states')) < 50 and time.monotonic() < deadline:
             now_ns = start_ns + step * step_ns
             clock.publish(Clock(clock=Time(sec=now_ns // 1_000_000_000,
                                            nanosec=now_ns % 1_000_000_000)))
+            step += 1
             listener.wait_for(lambda: False, 0.01)
         messages = listener.wait_for_messages('/sim/joint_states', 50)
         assert node.stop()[0] == 0

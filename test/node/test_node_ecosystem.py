@@ -14,6 +14,7 @@
 
 """iscm_node's markers and diagnostics over real DDS."""
 
+import statistics
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -71,12 +72,16 @@ def test_diagnostics_report_the_achieved_rate():
     with Listener(domain) as listener, NodeProcess(domain, namespace='/diag',
                                                    parameters={'publish_rate': 200.0}):
         listener.subscribe('/diagnostics', DiagnosticArray)
-        arrays = listener.wait_for_messages('/diagnostics', 3, timeout=10.0)
-    assert len(arrays) >= 3
+        arrays = listener.wait_for_messages('/diagnostics', 6)
+    assert len(arrays) >= 6
     status = arrays[-1].status[0]
     assert status.hardware_id == '/diag/iscm_node'
     values = {kv.key: kv.value for kv in status.values}
     assert status.level == DiagnosticStatus.OK, (status.message, values)
-    assert abs(float(values['achieved rate [Hz]']) - 200.0) < 10.0, values
+    # The rate of each 1 s window after the first (which the start cuts): their median is
+    # within 5 % of publish_rate -- one window a loaded host delays is not the node's rate.
+    rates = [float({kv.key: kv.value for kv in array.status[0].values}['achieved rate [Hz]'])
+             for array in arrays[1:]]
+    assert abs(statistics.median(rates) - 200.0) < 10.0, rates
     assert float(values['publish_rate [Hz]']) == 200.0
     assert values['guarded samples total'] == '0'

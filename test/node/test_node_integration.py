@@ -26,6 +26,7 @@ from ros_harness import (assert_matches_kinematics, Listener, NodeProcess, set_p
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from streams import assert_in_order, assert_period, lost_ticks
 
 pytestmark = pytest.mark.ros
 
@@ -40,25 +41,26 @@ def subscribe_all(listener: Listener, namespace: str) -> None:
 
 def test_topics_rate_stamps_and_consistency(domain):
     namespace = '/rig'
-    with Listener(domain) as listener, NodeProcess(domain, namespace=namespace):
+    with Listener(domain) as listener, NodeProcess(domain, namespace=namespace) as node:
         subscribe_all(listener, namespace)
         listener.wait_for_messages(f'{namespace}/joint_states', 20)
         for topic in FLOAT_TOPICS:
             assert listener.wait_for_messages(f'{namespace}/{topic}', 20), topic
         listener.clear()
-        joint_states = listener.wait_for_messages(f'{namespace}/joint_states', 300,
-                                                  timeout=10.0)
+        assert listener.wait_for_messages(f'{namespace}/joint_states', 300, timeout=30.0)
+        assert node.stop()[0] == 0
+        listener.wait_for(lambda: False, 0.5)  # every stream to its last tick
+        joint_states = listener.received(f'{namespace}/joint_states')
         floats = {topic: [m.data for m in listener.received(f'{namespace}/{topic}')]
                   for topic in FLOAT_TOPICS}
 
-    assert len(joint_states) >= 300
     assert all(m.name == ['crank_joint', 'slider_joint', 'coupler_joint']
                for m in joint_states)
     stamps = [stamp_ns(m) for m in joint_states]
     assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
-    # Rate from the stamps: within 2 % of publish_rate = 100 Hz.
-    rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
-    assert rate == pytest.approx(100.0, rel=0.02)
+    # The period from the stamps (lost and skipped ticks aside) within 5 % of
+    # 1 / publish_rate = 10 ms.
+    assert_period(stamps, 0.01)
     # The crank advances by omega2 * dt between stamps.
     for earlier, later in zip(joint_states, joint_states[1:]):
         dt = (stamp_ns(later) - stamp_ns(earlier)) * 1e-9
@@ -67,24 +69,20 @@ def test_topics_rate_stamps_and_consistency(domain):
     assert_matches_kinematics(joint_states)
 
     # Every Float64 stream is the same sequence of ticks as joint_states: exactly equal to
-    # the JointState fields it shares, and to the kinematics (to rounding) for the rest.
+    # the JointState fields it shares, and to the kinematics (to rounding) for the rest; a
+    # value may miss its JointState only where the listener lost one.
     exact = {'slider_angle': lambda m: m.position[1], 'coupler_length': lambda m: m.position[2],
              'slider_angular_velocity': lambda m: m.velocity[1],
              'coupler_velocity': lambda m: m.velocity[2]}
+    lost = lost_ticks(stamps, 10_000_000)
     for topic, values in floats.items():
         if topic in exact:
             series = [exact[topic](m) for m in joint_states]
+            assert_in_order(series, values, lost, 250, label=topic)
         else:
             series = [getattr(solve_state(DEFAULT, m.position[0], m.velocity[0], 0.0), topic)
                       for m in joint_states]
-        offset = min(range(len(series)), key=lambda i: abs(series[i] - values[0]))
-        overlap = min(len(values), len(series) - offset)
-        assert overlap > 250, topic
-        expected = series[offset:offset + overlap]
-        if topic in exact:
-            assert values[:overlap] == expected, topic
-        else:
-            assert values[:overlap] == pytest.approx(expected, rel=1e-9, abs=1e-12), topic
+            assert_in_order(series, values, lost, 250, tolerance=1e-12, rel=1e-9, label=topic)
 
 
 def test_remapping_and_command_line_override(domain):

@@ -37,8 +37,9 @@ from iscm_ros.tools.bench.files import baseline_command, default_params_file
 from iscm_ros.tools.bench.files import ros_environment as bench_environment
 from iscm_ros.tools.bench.floor import build_floor
 from iscm_ros.tools.bench.node_run import measure_node
-from macpherson_harness import (assert_joint_states_are_the_corner_on_the_shaker, file_config,
-                                matched_in_order, MAX_MISSES, subscribe_all)
+from macpherson_harness import (assert_floats_are_the_library,
+                                assert_joint_states_are_the_corner_on_the_shaker, file_config,
+                                subscribe_all)
 import pytest
 from ros_harness import Listener, NodeProcess
 
@@ -207,27 +208,9 @@ def test_corner_baseline_publishes_the_library_corner_at_its_wheel_travel(domain
     corner = file_config(params_file).corner
     # Joint names, positions, chain-rule velocities, the shaker's phase at each stamp.
     assert_joint_states_are_the_corner_on_the_shaker(joint_states, corner)
-    # Every value is the library's corner state at a published wheel travel, tick by tick
-    # (in order; the topics may start a few ticks apart).
-    states = [corner.state_at_wheel_travel(travel) for travel in floats['wheel_travel']]
-    design_camber = corner.state(0.0).camber_angle
-    checks = [(topic, floats[topic], [getattr(state, topic) for state in states])
-              for topic in MACPHERSON_FLOAT_TOPICS if topic != 'strut_velocity']
-    checks += [
-        ('joint_states lower_arm_angle', [message.position[0] for message in joint_states],
-         [state.lower_arm_angle for state in states]),
-        ('joint_states strut_top_angle', [message.position[1] for message in joint_states],
-         [design_camber - state.camber_angle for state in states]),
-        ('joint_states strut_length', [message.position[2] for message in joint_states],
-         [state.strut_length for state in states]),
-        # strut_velocity, a rate, is the strut joint's velocity of the same tick.
-        ('strut_velocity', floats['strut_velocity'],
-         [message.velocity[2] for message in joint_states]),
-    ]
-    for label, values, series in checks:
-        matched = matched_in_order(series, values, tolerance=1e-9)
-        assert matched >= 60 and matched >= len(values) - MAX_MISSES, (label, matched,
-                                                                       len(values))
+    # Every value is the library's corner state at a published lower-arm angle, tick by
+    # tick, in order (the topics may start a few ticks apart; the odd message may be lost).
+    assert_floats_are_the_library(floats, joint_states, corner, minimum=60, tolerance=1e-9)
 
 
 def test_suspension_rows_read_macpherson_node_against_the_corner_baseline():

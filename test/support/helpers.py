@@ -12,9 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Pure helpers shared by the tests (no ROS import): angle arithmetic, URDF poses, ROS names."""
+"""Pure helpers shared by the tests (no ROS import): angles, URDF poses, ROS names, domains."""
 
 import math
+import os
+import random
 
 import numpy as np
 
@@ -54,3 +56,26 @@ def is_ros_module(name: str) -> bool:
     return top.startswith(('rcl', 'rmw', 'rosidl', 'launch')) \
         or top.endswith(('_msgs', '_srvs', '_interfaces')) \
         or top in ('builtin_interfaces', 'ament_index_python')
+
+
+#: The domain ids ROS 2 allows on Linux (above 101 the ports reach the ephemeral range).
+DOMAIN_IDS = range(1, 102)
+
+
+def worker_domain_ids() -> list[int]:
+    """
+    Return the domain ids this pytest process may use: its own share of DOMAIN_IDS.
+
+    Under pytest-xdist worker ``gwK`` of N takes the ids whose rank in DOMAIN_IDS is K
+    modulo N, so two workers never share a domain and never see each other's nodes; a
+    serial run (no worker) takes them all.
+    """
+    worker = os.environ.get('PYTEST_XDIST_WORKER', '')
+    count = int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1'))
+    index = int(worker[2:]) if worker.startswith('gw') else 0
+    return [domain for rank, domain in enumerate(DOMAIN_IDS) if rank % count == index]
+
+
+def random_domain_id() -> int:
+    """Pick a random domain id of this worker's share, a fresh one for each test."""
+    return random.SystemRandom().choice(worker_domain_ids())

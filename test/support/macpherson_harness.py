@@ -30,6 +30,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import Listener, NodeProcess, REPO, stamp_ns
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
+from streams import assert_in_order, lost_ticks, median_period
 
 CONFIG = os.path.join(REPO, 'config', 'macpherson.yaml')
 FRONT_AXLE = os.path.join(REPO, 'config', 'front_axle.yaml')
@@ -113,44 +114,21 @@ def assert_joint_states_are_the_corner_on_the_shaker(messages, corner, frequency
             0.0, abs=1e-8)
 
 
-#: Values of a topic that may find no library sample: started earlier, or lost.
-MAX_MISSES = 20
-
-
-def matched_in_order(series: list, values: list, tolerance: float = 1e-12) -> int:
+def assert_floats_are_the_library(floats: dict, joint_states, corner: MacPhersonCorner,
+                                  minimum: int = 50, tolerance: float = 1e-12) -> None:
     """
-    Count the values equal to a ``series`` entry, in order.
+    Every Float64 value is the library's at a JointState's lower-arm angle, in order.
 
-    The first match may be anywhere; each next one within MAX_MISSES entries after it.
+    The streams are the same ticks; a loaded listener may lose the odd message of either:
+    a value whose JointState it lost finds no entry, and only as many may (lost_ticks).
     """
-    matched, start = 0, 0
-    for value in values:
-        end = len(series) if matched == 0 else min(len(series), start + MAX_MISSES + 1)
-        window = range(start, end)
-        index = next((i for i in window if abs(series[i] - value) <= tolerance), None)
-        if index is not None:
-            matched, start = matched + 1, index + 1
-    return matched
-
-
-def assert_floats_are_the_library(floats: dict, joint_states, corner: MacPhersonCorner):
-    """Every Float64 value equals the library at the published wheel travel (1e-12)."""
-    travels = floats['wheel_travel']
-    assert len(travels) >= 50
-    expected = [corner.state_at_wheel_travel(travel) for travel in travels]
-    strut_velocities = {m.position[2]: m.velocity[2] for m in joint_states}
+    stamps = [stamp_ns(message) for message in joint_states]
+    lost = lost_ticks(stamps, median_period(stamps) * 1e9)
+    states = [corner.state(message.position[0]) for message in joint_states]
     for topic, values in floats.items():
-        assert len(values) >= 50, topic
-        if topic == 'strut_velocity':
-            # The velocity of the strut joint of the same tick (matched by strut length).
-            matched = [value for value in values if value in strut_velocities.values()]
-            assert len(matched) >= len(values) - 20, topic
-            continue
-        series = [getattr(state, topic) for state in expected]
-        # The streams are the same ticks, but a topic may have started a few ticks apart
-        # from wheel_travel, and a loaded listener may lose the odd message of either
-        # (reliable, keep last 10): each value must equal the library at a travel a little
-        # after the last one matched, in order, all but a few.
-        matched = matched_in_order(series, values)
-        assert matched >= 30 and matched >= len(values) - MAX_MISSES, (topic, matched,
-                                                                       len(values))
+        if topic == 'strut_velocity':  # the strut joint's velocity of the same tick, exactly
+            series = [message.velocity[2] if len(message.velocity) else math.nan
+                      for message in joint_states]
+        else:
+            series = [getattr(state, topic) for state in states]
+        assert_in_order(series, values, lost, minimum, tolerance, label=topic)

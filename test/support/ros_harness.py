@@ -30,16 +30,17 @@ import threading
 import time
 from typing import Any, Callable, Optional
 
+from helpers import random_domain_id  # noqa: F401 - tests import it here
 from iscm_ros.kinematics import Geometry, solve_state
 from iscm_ros.tools.ros_env import find_node_executable, isolated_environment
-from iscm_ros.tools.ros_env import random_domain_id  # noqa: F401, I100 - tests import it here
 from pytest import approx
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # this file is in test/
+#: The repository root (this file is test/support/ros_harness.py).
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONFIG = os.path.join(REPO, 'config', 'iscm.yaml')
 
 
@@ -145,8 +146,12 @@ class Listener:
             self.executor.spin_once(timeout_sec=0.05)
 
     def subscribe(self, topic: str, message_type: Any, depth: int = 1000,
-                  qos: Optional[QoSProfile] = None) -> None:
-        """Record every message on ``topic`` with its receive time (time.time())."""
+                  qos: Optional[QoSProfile] = None) -> Any:
+        """
+        Record every message on ``topic`` with its receive time (time.time()).
+
+        Returns the subscription (its ``get_publisher_count()`` tells when it matched).
+        """
         self.messages.setdefault(topic, [])
 
         def record(message: Any, topic: str = topic) -> None:
@@ -154,7 +159,7 @@ class Listener:
                 self.messages[topic].append((time.time(), message))
 
         profile = qos or QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
-        self.node.create_subscription(message_type, topic, record, profile)
+        return self.node.create_subscription(message_type, topic, record, profile)
 
     def received(self, topic: str) -> list[Any]:
         """Return the messages received on ``topic`` so far."""
