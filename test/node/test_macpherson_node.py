@@ -27,6 +27,7 @@ from iscm_ros.node.macpherson_node import build_corner_status, corner_sample, is
 from iscm_ros.parameters import ConfigError, load_parameter_file
 from iscm_ros.parameters.macpherson_node import build_config, DEFAULT_HARDPOINTS, SPECS
 from iscm_ros.suspension import HARDPOINT_NAMES
+from lifecycle_client import assert_healthy
 from macpherson_harness import (AMPLITUDE, assert_floats_are_the_library,
                                 assert_joint_states_are_the_corner_on_the_shaker, CONFIG,
                                 corner_node, executable, file_config, FREQUENCY, FRONT_AXLE,
@@ -37,6 +38,7 @@ from ros_harness import (get_parameters, Listener, REPO, run_node_to_exit, set_p
                          stamp_ns)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from streams import assert_period
 from visualization_msgs.msg import MarkerArray
 
 pytestmark = pytest.mark.ros
@@ -152,14 +154,13 @@ def test_every_topic_arrives_and_equals_the_library(domain):
     status = diagnostics[-1]
     values = {pair.key: pair.value for pair in status.values}
     design = corner.state(0.0)
-    assert status.level != status.ERROR, status.message
+    assert_healthy(status)
     assert values['design half_track [m]'] == f'{design.half_track:.9g}'
     assert values['design roll_center_height [m]'] == f'{design.roll_center_height:.9g}'
     assert values['guarded samples total'] == '0'
     assert float(values['travel margin to bump [m]']) >= 0.08 - AMPLITUDE - 1e-12
-    # Last: the rate (publish_rate 100 Hz), which a loaded machine can miss.
-    rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
-    assert rate == pytest.approx(100.0, rel=0.05)
+    # The period (publish_rate 100 Hz), lost and skipped ticks aside.
+    assert_period(stamps, 0.01)
 
 
 @pytest.mark.parametrize('section, start', [

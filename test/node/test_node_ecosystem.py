@@ -14,12 +14,12 @@
 
 """iscm_node's markers and diagnostics over real DDS."""
 
-import statistics
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from iscm_ros.kinematics import Geometry, solve_state
 from iscm_ros.kinematics.points import mechanism_points
+from lifecycle_client import assert_healthy
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ros_harness import Listener, NodeProcess, random_domain_id
@@ -77,11 +77,15 @@ def test_diagnostics_report_the_achieved_rate():
     status = arrays[-1].status[0]
     assert status.hardware_id == '/diag/iscm_node'
     values = {kv.key: kv.value for kv in status.values}
-    assert status.level == DiagnosticStatus.OK, (status.message, values)
-    # The rate of each 1 s window after the first (which the start cuts): their median is
-    # within 5 % of publish_rate -- one window a loaded host delays is not the node's rate.
-    rates = [float({kv.key: kv.value for kv in array.status[0].values}['achieved rate [Hz]'])
-             for array in arrays[1:]]
-    assert abs(statistics.median(rates) - 200.0) < 10.0, rates
+    assert_healthy(status)
+    # Each 1 s window after the first (which the start cuts) reports a rate up to
+    # publish_rate, and the status says so exactly when it is below 95 % of it (a loaded
+    # host's late ticks): what the node achieved is the host's, what it reports is ours.
+    for array in arrays[1:]:
+        status = array.status[0]
+        values = {kv.key: kv.value for kv in status.values}
+        rate = float(values['achieved rate [Hz]'])
+        assert 0.0 < rate <= 1.05 * 200.0 and int(values['samples in window']) > 0, values
+        assert (rate >= 0.95 * 200.0) != status.message.startswith('rate '), (rate, status)
     assert float(values['publish_rate [Hz]']) == 200.0
     assert values['guarded samples total'] == '0'

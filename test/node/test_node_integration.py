@@ -58,7 +58,7 @@ def test_topics_rate_stamps_and_consistency(domain):
                for m in joint_states)
     stamps = [stamp_ns(m) for m in joint_states]
     assert all(later > earlier for earlier, later in zip(stamps, stamps[1:]))
-    # The period from the stamps (lost and skipped ticks aside) within 5 % of
+    # The period from the stamps (lost and skipped ticks aside) within 10 % of
     # 1 / publish_rate = 10 ms.
     assert_period(stamps, 0.01)
     # The crank advances by omega2 * dt between stamps.

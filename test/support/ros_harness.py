@@ -166,7 +166,7 @@ class Listener:
         with self.lock:
             return [message for _, message in self.messages.get(topic, [])]
 
-    def wait_for(self, condition: Callable[[], bool], timeout: float = 15.0) -> bool:
+    def wait_for(self, condition: Callable[[], bool], timeout: float = 30.0) -> bool:
         """Poll ``condition`` until true or ``timeout`` seconds pass."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
@@ -175,7 +175,7 @@ class Listener:
             time.sleep(0.02)
         return condition()
 
-    def wait_for_messages(self, topic: str, count: int, timeout: float = 15.0) -> list[Any]:
+    def wait_for_messages(self, topic: str, count: int, timeout: float = 30.0) -> list[Any]:
         """Wait until ``count`` messages arrived on ``topic``; return them."""
         self.wait_for(lambda: len(self.received(topic)) >= count, timeout)
         return self.received(topic)

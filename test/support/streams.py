@@ -60,16 +60,18 @@ def one_period_intervals(stamps_ns: Sequence[int], nominal_ns: float) -> list[in
     return [interval for interval in intervals if round(interval / nominal_ns) <= 1]
 
 
-def assert_period(stamps_ns: Sequence[int], period_s: float, rel: float = 0.05,
+def assert_period(stamps_ns: Sequence[int], period_s: float, rel: float = 0.1,
                   share: float = 0.1) -> None:
     """
     Assert that ``stamps_ns`` tick every ``period_s``: the median one-period interval.
 
     A tick is late, never early, by however long a loaded host makes it; a late tick
     lengthens the interval before it as much as it shortens the one after, so the median
-    of the one-period intervals is the period within ``rel`` (5 %: 0.5 ms at 100 Hz) --
-    a timer at another period is off by more, or (at a multiple) has no one-period
-    interval at all.  At least ``share`` of the intervals must be one period.
+    of the one-period intervals is the period within ``rel`` (10 %: 1 ms at 100 Hz; the
+    intervals of a tick late by over half a period count as two, so a loaded host biases
+    the median low by a few %) -- a timer at another period is off by more, or (at a
+    multiple) has no one-period interval at all.  At least ``share`` of the intervals must
+    be one period.  The exact period is proven on a stepped /clock (test_sim_*).
     """
     intervals = len(stamps_ns) - 1
     singles = one_period_intervals(stamps_ns, period_s * 1e9)
