@@ -121,8 +121,8 @@ def test_a_bad_parameter_file_fails_configure_cleanly(domain, tmp_path):
         assert not change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
         assert get_state(listener, NODE) == 'unconfigured'
         assert node.process.poll() is None
-        status = wait_for_lifecycle_status(listener, 'unconfigured')
-        assert status.level == DiagnosticStatus.ERROR
+        status = wait_for_lifecycle_status(listener, 'unconfigured',
+                                           level=DiagnosticStatus.ERROR)
         assert 'slider_offset = 0.025' in status.message
         assert_silent(listener, STATE_TOPICS, 0.5)
 

@@ -54,9 +54,9 @@ def subscribe(listener: Listener) -> None:
     listener.subscribe('/diagnostics', DiagnosticArray)
 
 
-def wait_for_status(listener: Listener, state: str) -> DiagnosticStatus:
-    """Wait for the status of this node naming lifecycle ``state``; return it."""
-    status = wait_for_lifecycle_status(listener, state)
+def wait_for_status(listener: Listener, state: str, level=None) -> DiagnosticStatus:
+    """Wait for the status of this node naming lifecycle ``state`` (at ``level``); return it."""
+    status = wait_for_lifecycle_status(listener, state, level=level)
     assert status.hardware_id == NODE and 'corner kinematics' in status.name
     return status
 
@@ -139,8 +139,7 @@ def test_a_bad_parameter_file_fails_configure_cleanly(domain, tmp_path):
         assert not change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
         assert get_state(listener, NODE) == 'unconfigured'
         assert node.process.poll() is None
-        status = wait_for_status(listener, 'unconfigured')
-        assert status.level == DiagnosticStatus.ERROR
+        status = wait_for_status(listener, 'unconfigured', level=DiagnosticStatus.ERROR)
         assert 'drive.offset = 0.0 m, drive.amplitude = 0.1 m' in status.message
         assert_silent(listener, STATE_TOPICS, 0.5)
 

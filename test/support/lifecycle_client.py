@@ -15,7 +15,7 @@
 """A managed node driven from a test: ~/change_state, ~/get_state, and what each proves."""
 
 import time
-from typing import Any, Sequence
+from typing import Any, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from iscm_ros.node.diagnostics import LIFECYCLE_STATE_KEY
@@ -57,12 +57,14 @@ def has_lifecycle_services(listener: Listener, node: str) -> bool:
     return any(f'{node}/{service}' in names for service in LIFECYCLE_SERVICES)
 
 
-def wait_for_lifecycle_status(listener: Listener, state: str,
-                              topic: str = '/diagnostics') -> DiagnosticStatus:
+def wait_for_lifecycle_status(listener: Listener, state: str, topic: str = '/diagnostics',
+                              level: Optional[bytes] = None) -> DiagnosticStatus:
     """
     Wait for a status on ``topic`` naming lifecycle ``state``, received from now on; return it.
 
-    The other topics' messages are kept: a caller may still read what arrived before.
+    With ``level``, only a status of that level counts (one published before a transition
+    may land after it).  The other topics' messages are kept: a caller may still read
+    what arrived before.
     """
     start = len(listener.received(topic))
 
@@ -70,7 +72,8 @@ def wait_for_lifecycle_status(listener: Listener, state: str,
         for array in listener.received(topic)[start:]:
             for status in array.status:
                 values = {value.key: value.value for value in status.values}
-                if values.get(LIFECYCLE_STATE_KEY) == state:
+                if values.get(LIFECYCLE_STATE_KEY) == state \
+                        and (level is None or status.level == level):
                     return status
         return None
     assert listener.wait_for(lambda: matching() is not None), state
