@@ -65,17 +65,18 @@ setup(
     description='ROS 2 node and tools for the inverted slider-crank mechanism.',
     license='Apache-2.0',
     tests_require=['pytest'],
+    # Each runs its module's main() behind the shutdown path (iscm_ros/entry_points.py).
     entry_points={
         'console_scripts': [
-            'iscm_node = iscm_ros.node.iscm_node:main',
-            'macpherson_node = iscm_ros.node.macpherson_node:main',
-            'iscm-sweep = iscm_ros.tools.sweep:main',
-            'iscm-bench = iscm_ros.tools.bench:main',
-            'iscm-monitor = iscm_ros.tools.monitor:main',
-            'iscm-urdf = iscm_ros.tools.urdf:main',
-            'macpherson-urdf = iscm_ros.tools.macpherson_urdf:main',
-            'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
-            'iscm-replay = iscm_ros.tools.replay:main',
+            'iscm_node = iscm_ros.entry_points:iscm_node',
+            'macpherson_node = iscm_ros.entry_points:macpherson_node',
+            'iscm-sweep = iscm_ros.entry_points:iscm_sweep',
+            'iscm-bench = iscm_ros.entry_points:iscm_bench',
+            'iscm-monitor = iscm_ros.entry_points:iscm_monitor',
+            'iscm-urdf = iscm_ros.entry_points:iscm_urdf',
+            'macpherson-urdf = iscm_ros.entry_points:macpherson_urdf',
+            'iscm-suspension = iscm_ros.entry_points:iscm_suspension',
+            'iscm-replay = iscm_ros.entry_points:iscm_replay',
         ],
     },
 )

@@ -27,6 +27,22 @@ if os.environ.get('CI'):
     settings.load_profile('ci')
 
 
+def pytest_addoption(parser):
+    """Add ``--long``: run the tests marked ``long`` too."""
+    parser.addoption('--long', action='store_true',
+                     help='run the long forms (marker long; also ISCM_LONG=1)')
+
+
+def pytest_collection_modifyitems(config, items):
+    """Skip the ``long`` tests unless --long or ISCM_LONG=1 asks for them."""
+    if config.getoption('--long') or os.environ.get('ISCM_LONG') == '1':
+        return
+    skip = pytest.mark.skip(reason='long form: run with --long or ISCM_LONG=1')
+    for item in items:
+        if 'long' in item.keywords:
+            item.add_marker(skip)
+
+
 @pytest.fixture
 def domain() -> int:
     """Return a random ROS_DOMAIN_ID for one test (ros_harness isolates it to localhost)."""

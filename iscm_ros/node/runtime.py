@@ -16,17 +16,19 @@
 Process plumbing for the package's nodes: start-up, executor, signals, teardown.
 
 :func:`run` is a node's whole ``main``: bad start-up input ends the process with one
-FATAL line and status 1, SIGINT/SIGTERM with a clean teardown and status 0.
+FATAL line and status 1, SIGINT/SIGTERM with a clean teardown and status 0 (through the
+process's one stop request, :data:`~iscm_ros.node.shutdown.STOP`: a signal ends the spin
+loop between two callbacks, and the node is destroyed before the context is shut down).
 """
 
 from __future__ import annotations
 
 import re
-import signal
 import sys
-from typing import Any, Callable, Mapping, Optional
+from typing import Any, Callable, Mapping, Optional, Union
 
 from iscm_ros.interface import EXECUTORS
+from iscm_ros.node.shutdown import STOP, StopRequest
 from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import check_ros_arguments, ConfigError, ParameterSpec
 import rclpy
@@ -45,28 +47,6 @@ SPIN_SLICE = 0.2
 _RCL_LOCATION = re.compile(r', at \S+:\d+')
 
 
-class ShutdownRequest:
-    """
-    SIGINT/SIGTERM handler that ends the spin loop between two callbacks.
-
-    rclpy's own handlers shut the context down at once, so a callback in flight fails
-    ("publisher's context is invalid"); this one only completes :attr:`future`, and the
-    node is torn down after the executor has returned.
-    """
-
-    def __init__(self) -> None:
-        self.future = Future()
-
-    def __call__(self, signum: int, frame: Any) -> None:
-        if not self.future.done():
-            self.future.set_result(signum)
-
-    def install(self) -> None:
-        """Handle SIGINT and SIGTERM from now on."""
-        signal.signal(signal.SIGINT, self)
-        signal.signal(signal.SIGTERM, self)
-
-
 def make_executor(name: str) -> Executor:
     """Return the executor named by a node's ``executor`` parameter."""
     if name == EXECUTORS[0]:  # 'events'
@@ -75,10 +55,10 @@ def make_executor(name: str) -> Executor:
     return SingleThreadedExecutor()
 
 
-def spin_until_shutdown(executor: Executor, stop: Future,
+def spin_until_shutdown(executor: Executor, stop: Union[Future, StopRequest],
                         tick_loop: Optional[TickLoop] = None) -> None:
     """
-    Spin until ``stop`` completes or the context shuts down, running ``tick_loop``'s timers.
+    Spin until ``stop`` is done or the context shuts down, running ``tick_loop``'s timers.
 
     rclpy 7.1's EventsExecutor.spin() and its unbounded spin_until_future_complete() run
     no timer and busy-spin, and each bounded spin_until_future_complete() leaves 24 B
@@ -122,9 +102,12 @@ def run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
     the one the node's ``executor`` parameter names.  ``node_factory(tick_loop=...)``
     gets the loop's :class:`~iscm_ros.node.tick_loop.TickLoop` for its wall-clock ticks.
     """
-    logger = rclpy.logging.get_logger(logger_name)
-    shutdown = ShutdownRequest()
-    shutdown.install()
+    with STOP.handling():
+        return _run(node_factory, specs, rclpy.logging.get_logger(logger_name), args)
+
+
+def _run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
+         logger: Any, args: Optional[list[str]]) -> int:
     try:
         check_ros_arguments(sys.argv if args is None else args, specs)
         _init(args)
@@ -134,20 +117,19 @@ def run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
     node = executor = None
     tick_loop = TickLoop()
     try:
+        STOP.checkpoint()  # stopped before the node exists: nothing to finish
         node = node_factory(tick_loop=tick_loop)
         executor = make_executor(node.get_parameter('executor').value)
         executor.add_node(node)
-        spin_until_shutdown(executor, shutdown.future, tick_loop)
+        spin_until_shutdown(executor, STOP, tick_loop)
     except (ConfigError, ParameterException) as error:
         logger.fatal(f'invalid parameters: {_one_line(error)}')
         return 1
     except ExternalShutdownException:
         pass
     finally:
-        # Ctrl-C reaches the node twice under ros2 launch (the terminal's process group, then
-        # launch itself): ignore further signals so teardown cannot be interrupted.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        # A further signal (Ctrl-C reaches a node twice under ros2 launch: the terminal's
+        # process group, then launch itself) is only recorded: the teardown runs to its end.
         if executor is not None:
             executor.shutdown()
         if node is not None:

@@ -24,10 +24,12 @@ Bad input is one ``<prog>: error: ...`` line on stderr and exit status 2
 from __future__ import annotations
 
 import argparse
+from contextlib import contextmanager
 import os
 import sys
-from typing import Callable, NoReturn, Optional, Sequence
+from typing import Callable, Iterator, NoReturn, Optional, Sequence
 
+from iscm_ros.node.shutdown import STOP
 import numpy as np
 from numpy.typing import NDArray
 
@@ -75,10 +77,40 @@ def run_command(prog: str, parser: argparse.ArgumentParser,
         return EXIT_FAILURE
 
 
-def write_output(action: Callable[[], None], path: str) -> None:
-    """Run an output-writing action; an OSError becomes a :class:`UsageError` naming ``path``."""
+@contextmanager
+def atomic_output(path: str) -> Iterator[str]:
+    """
+    Yield a temporary path next to ``path``; rename it to ``path`` when the block succeeds.
+
+    An interrupted or failed write (Ctrl-C, a full disk) leaves no half-written ``path``
+    and no temporary file: ``path`` is the complete output or what it was before.  The
+    temporary name keeps the extension (matplotlib picks the format by it).  A path that
+    is not a regular file (``/dev/stdout``, a FIFO) is written directly.
+    """
+    if os.path.exists(path) and not os.path.isfile(path):
+        yield path
+        return
+    directory, name = os.path.split(path)
+    stem, extension = os.path.splitext(name)
+    partial = os.path.join(directory, f'.{stem}.partial-{os.getpid()}{extension}')
     try:
-        action()
+        yield partial
+        os.replace(partial, path)
+    finally:
+        with STOP.deferred():  # a signal now cannot leave the temporary file behind
+            if os.path.lexists(partial):
+                os.unlink(partial)
+
+
+def write_output(write: Callable[[str], None], path: str) -> None:
+    """
+    Run ``write(a temporary path)`` and rename the file to ``path`` (:func:`atomic_output`).
+
+    An OSError becomes a :class:`UsageError` naming ``path``.
+    """
+    try:
+        with atomic_output(path) as partial:
+            write(partial)
     except OSError as error:
         raise UsageError(f'cannot write {path!r}: {error.strerror or error}') from None
 

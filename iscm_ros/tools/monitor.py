@@ -42,13 +42,13 @@ import argparse
 from collections import deque
 import math
 import os
-import signal
 import sys
 import time
 from typing import Any, Deque, Optional, Sequence, TextIO
 
 from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_STATES_TOPIC,
                                 JOINT_VELOCITY_FIELDS, STATE_TOPICS, UNITS)
+from iscm_ros.node.shutdown import STOP, StopRequest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
@@ -357,17 +357,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     _check_arguments(parser, args)
     names = topic_names(args.namespace)
 
-    stop = []
+    with STOP.handling():
+        return _monitor(arguments, args, names, STOP)
 
-    def request_stop(signum: int, frame: Any) -> None:
-        stop.append(signum)
 
-    previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+def _monitor(arguments: list[str], args: argparse.Namespace, names: dict[str, str],
+             stop: StopRequest) -> int:
     context = Context()
     node = executor = None
     try:
         rclpy.init(args=['iscm-monitor'] + arguments, context=context,
                    signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        stop.checkpoint()  # stopped before the node exists: nothing to finish
         node = rclpy.create_node(f'iscm_monitor_{os.getpid()}', context=context,
                                  start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
@@ -393,7 +394,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             node.create_subscription(Float64, names[topic], on_float, qos)
         return _run(args, state, names, executor, stop)
     except Exception as error:  # one line, not a traceback
-        if stop:
+        if stop.requested:
             return 0
         print(f'iscm-monitor: error: {" ".join(str(error).split())}', file=sys.stderr)
         return 2
@@ -403,12 +404,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown(context=context)
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 
 def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],
-         executor: Executor, stop: list) -> int:
+         executor: Executor, stop: StopRequest) -> int:
     start = time.monotonic()
     period = 1.0 / args.rate
     next_refresh = start + min(period, 0.5)
@@ -416,7 +415,7 @@ def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],
     header = (f'iscm-monitor  namespace {names[JOINT_STATES_TOPIC].rsplit("/", 1)[0] or "/"}  '
               f'ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}  (Ctrl-C to quit)')
     try:
-        while not stop:
+        while not stop.requested:
             executor.spin_once(timeout_sec=0.02)
             now = time.monotonic()
             if args.once:
@@ -436,8 +435,6 @@ def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],
         # Output piped into e.g. `head`, which has gone: nothing more to say.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return 0
-    except KeyboardInterrupt:
         return 0
     return 0
 

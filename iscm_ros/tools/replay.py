@@ -47,12 +47,12 @@ from __future__ import annotations
 import argparse
 from dataclasses import dataclass
 import math
-import signal
 import sys
 import time
 from typing import Any, Optional, Sequence, Union
 
 from iscm_ros.interface import DRIVE_TOPIC, MACPHERSON_JOINT_NAMES
+from iscm_ros.node.shutdown import STOP
 from iscm_ros.tools.cli import EXIT_OK, EXIT_USAGE, one_line, OneLineParser, UsageError
 from iscm_ros.tools.recording import read_recording, Recording, RecordingError, replay_rows
 
@@ -144,15 +144,18 @@ def build_parser() -> argparse.ArgumentParser:
 def _wait_for_subscriber(publisher: Any, seconds: float) -> bool:
     deadline = time.monotonic() + seconds
     while publisher.get_subscription_count() == 0:
-        if time.monotonic() >= deadline:
+        if time.monotonic() >= deadline or not STOP.sleep(0.02):
             return False
-        time.sleep(0.02)
     return True
 
 
 def play(publisher: Any, clock: Any, recording: Recording, joint: str, rate_scale: float,
          loop: bool, summary: ReplaySummary) -> None:
-    """Publish the rows of ``recording`` on ``publisher`` at their times; fill ``summary``."""
+    """
+    Publish the rows of ``recording`` on ``publisher`` at their times; fill ``summary``.
+
+    A stop request (:data:`~iscm_ros.node.shutdown.STOP`) ends the replay between two rows.
+    """
     from sensor_msgs.msg import JointState
 
     message = JointState()
@@ -164,7 +167,10 @@ def play(publisher: Any, clock: Any, recording: Recording, joint: str, rate_scal
     for offset_ns, position in replay_rows(recording, rate_scale, loop):
         delay_ns = start_ns + offset_ns - time.monotonic_ns()
         if delay_ns > 0:
-            time.sleep(delay_ns * 1e-9)
+            if not STOP.sleep(delay_ns * 1e-9):
+                return
+        elif STOP.requested:
+            return
         else:
             summary.max_late_s = max(summary.max_late_s, -delay_ns * 1e-9)
         stamp.sec, stamp.nanosec = divmod(start_stamp_ns + offset_ns, 1_000_000_000)
@@ -177,47 +183,56 @@ def play(publisher: Any, clock: Any, recording: Recording, joint: str, rate_scal
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``iscm-replay``: 0 when played (or stopped by Ctrl-C), 2 on bad input."""
-    import rclpy
-    from rclpy.duration import Duration
-    from rclpy.executors import ExternalShutdownException
+    with STOP.handling():
+        import rclpy
+        from rclpy.duration import Duration
+        from rclpy.signals import SignalHandlerOptions
+        from rclpy.utilities import remove_ros_args
+
+        argv = list(sys.argv if argv is None else [PROG] + list(argv))
+        try:
+            args = build_parser().parse_args(remove_ros_args(argv)[1:])
+            if not args.joint.strip():
+                raise UsageError(f'--joint = {args.joint!r}: must not be blank')
+            recording = read_recording(args.file)
+        except (UsageError, RecordingError) as error:
+            print(f'{PROG}: error: {one_line(error)}', file=sys.stderr)
+            return EXIT_USAGE
+        # The context is this process's: only STOP ends the replay, never a shutdown of it.
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+        node = None
+        try:
+            STOP.checkpoint()  # stopped before the node exists: nothing to finish
+            node = rclpy.create_node('iscm_replay')
+            _replay(node, args, recording, Duration(seconds=ACK_TIMEOUT_S))
+        finally:
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+    return EXIT_OK
+
+
+def _replay(node: Any, args: argparse.Namespace, recording: Recording, ack_timeout: Any) -> None:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rclpy.utilities import remove_ros_args
     from sensor_msgs.msg import JointState
 
-    argv = list(sys.argv if argv is None else [PROG] + list(argv))
-    try:
-        args = build_parser().parse_args(remove_ros_args(argv)[1:])
-        if not args.joint.strip():
-            raise UsageError(f'--joint = {args.joint!r}: must not be blank')
-        recording = read_recording(args.file)
-    except (UsageError, RecordingError) as error:
-        print(f'{PROG}: error: {one_line(error)}', file=sys.stderr)
-        return EXIT_USAGE
-    rclpy.init(args=argv)
-    node = rclpy.create_node('iscm_replay')
     publisher = node.create_publisher(
         JointState, DRIVE_TOPIC,
         QoSProfile(depth=QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE))
     summary = ReplaySummary()
-    try:
-        if args.wait_subscribers > 0.0 and not _wait_for_subscriber(publisher,
-                                                                    args.wait_subscribers):
-            node.get_logger().warning(f'no subscriber on {publisher.topic_name} after '
-                                      f'{args.wait_subscribers:g} s: playing anyway')
-        play(publisher, node.get_clock(), recording, args.joint, args.rate_scale, args.loop,
-             summary)
-        # Reliable delivery needs the writer: leave once every subscriber has every row.
-        if not publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
-            node.get_logger().warning(f'not every row acknowledged after {ACK_TIMEOUT_S:g} s')
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass  # Ctrl-C ends a replay (a looping one always): the summary still counts
-    finally:
-        # ros2 launch sends its own SIGINT after the terminal's: let the cleanup finish.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        print(summary.line(args.file), flush=True)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return EXIT_OK
+    node.get_logger().info(f'{recording.times.size} rows of {args.file} to '
+                           f'{publisher.topic_name}{" in a loop" if args.loop else ""}')
+    if args.wait_subscribers > 0.0 and not _wait_for_subscriber(
+            publisher, args.wait_subscribers) and not STOP.requested:
+        node.get_logger().warning(f'no subscriber on {publisher.topic_name} after '
+                                  f'{args.wait_subscribers:g} s: playing anyway')
+    play(publisher, node.get_clock(), recording, args.joint, args.rate_scale, args.loop,
+         summary)
+    # Reliable delivery needs the writer: leave once every subscriber has every row (a
+    # stop request, e.g. Ctrl-C, ends a replay at once: a looping one always).
+    if not STOP.requested and not publisher.wait_for_all_acked(ack_timeout):
+        node.get_logger().warning(f'not every row acknowledged after {ACK_TIMEOUT_S:g} s')
+    print(summary.line(args.file), flush=True)
 
 
 if __name__ == '__main__':

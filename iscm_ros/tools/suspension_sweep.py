@@ -191,16 +191,16 @@ def run(args: argparse.Namespace) -> int:
     summary = build_summary(config, corner, states, low, high)
     if args.csv:
         columns = [states[name] for name in STATE_FIELDS]
-        write_output(lambda: write_csv_rows(args.csv, CSV_HEADER, columns), args.csv)
+        write_output(lambda path: write_csv_rows(path, CSV_HEADER, columns), args.csv)
     if args.table:
         lengths = np.linspace(states['strut_length'].min(), states['strut_length'].max(),
                               args.samples)
         table = corner.states_at_strut_length(lengths)
         rows = [table[name] for name in TABLE_FIELDS]
-        write_output(lambda: write_csv_rows(args.table, TABLE_HEADER, rows), args.table)
+        write_output(lambda path: write_csv_rows(path, TABLE_HEADER, rows), args.table)
     if args.plot:
         figures = _figures()
-        write_output(lambda: figures.plot_sweep_sheet(args.plot, corner, states), args.plot)
+        write_output(lambda path: figures.plot_sweep_sheet(path, corner, states), args.plot)
     print(json.dumps(summary, indent=2) if args.json else format_summary(summary))
     return EXIT_OK
 

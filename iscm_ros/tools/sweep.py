@@ -459,13 +459,13 @@ def run(args: argparse.Namespace) -> int:
     states = solve(config.geometry, theta2, omega2, alpha2, args.solver)
     summary = build_summary(config, times, states, args.solver, args.duration)
     if args.csv:
-        write_output(lambda: write_csv(args.csv, times, states), args.csv)
+        write_output(lambda path: write_csv(path, times, states), args.csv)
     if args.plot:
-        write_output(lambda: save_plot(args.plot, config, times, summary), args.plot)
+        write_output(lambda path: save_plot(path, config, times, summary), args.plot)
     if args.animate:
         figures = _figures()
-        write_output(lambda: figures.save_revolution_animation(
-            args.animate, config.geometry, config.initial_crank_angle,
+        write_output(lambda path: figures.save_revolution_animation(
+            path, config.geometry, config.initial_crank_angle,
             direction=-1.0 if config.crank_velocity < 0.0 else 1.0,
             frames=ANIMATION_FRAMES), args.animate)
     if args.json:

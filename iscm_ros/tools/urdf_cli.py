@@ -21,6 +21,7 @@ import sys
 from typing import Any, Callable, Mapping, Optional, Sequence
 
 from iscm_ros.parameters import ConfigError, load_parameter_file
+from iscm_ros.tools.cli import atomic_output
 
 
 def urdf_main(prog: str, description: str, node_name: str, robot_name: str,
@@ -53,7 +54,8 @@ def urdf_main(prog: str, description: str, node_name: str, robot_name: str,
         if args.output is None:
             sys.stdout.write(text)
         else:
-            with open(args.output, 'w', encoding='utf-8') as stream:
+            with atomic_output(args.output) as partial, \
+                    open(partial, 'w', encoding='utf-8') as stream:
                 stream.write(text)
     except ConfigError as error:
         print(f'{prog}: error: {" ".join(str(error).split())}', file=sys.stderr)

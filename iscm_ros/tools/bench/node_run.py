@@ -24,6 +24,7 @@ import time
 from typing import Any, Callable, Optional, Sequence
 
 from iscm_ros.interface import FLOAT_TOPICS, STATE_TOPICS
+from iscm_ros.node.shutdown import STOP
 from iscm_ros.tools.bench.cpu import machine_busy_seconds, process_cpu_seconds
 from iscm_ros.tools.bench.files import ros_environment
 from iscm_ros.tools.bench.recorder import Recorder
@@ -144,14 +145,15 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     except RuntimeError as error:
         result['error'] = str(error)
     finally:
-        if source is not None:
-            source.close()
-        recorder.close()
-        if process is not None:
-            stop_process(process)
-        log.seek(0)
-        result['stderr_tail'] = log.read()[-2000:]
-        log.close()
+        with STOP.deferred():  # Ctrl-C stops the bench after the node, never before
+            if source is not None:
+                source.close()
+            recorder.close()
+            if process is not None:
+                stop_process(process)
+            log.seek(0)
+            result['stderr_tail'] = log.read()[-2000:]
+            log.close()
     return result
 
 
