@@ -27,20 +27,14 @@ if os.environ.get('CI'):
     settings.load_profile('ci')
 
 
-def pytest_addoption(parser):
-    """Add ``--long``: run the tests marked ``long`` too."""
-    parser.addoption('--long', action='store_true',
-                     help='run the long forms (marker long; also ISCM_LONG=1)')
-
-
 def pytest_collection_modifyitems(config, items):
-    """Skip the ``long`` tests unless --long or ISCM_LONG=1 asks for them."""
-    if config.getoption('--long') or os.environ.get('ISCM_LONG') == '1':
+    """Leave out the ``long`` tests unless the -m expression names them (``-m long``)."""
+    if 'long' in (config.getoption('markexpr') or ''):
         return
-    skip = pytest.mark.skip(reason='long form: run with --long or ISCM_LONG=1')
-    for item in items:
-        if 'long' in item.keywords:
-            item.add_marker(skip)
+    kept = [item for item in items if item.get_closest_marker('long') is None]
+    if len(kept) < len(items):
+        config.hook.pytest_deselected(items=[i for i in items if i.get_closest_marker('long')])
+        items[:] = kept
 
 
 @pytest.fixture

@@ -28,6 +28,12 @@ is still the Python interpreter starting (some 20 ms): a SIGINT there is the
 interpreter's own KeyboardInterrupt and SIGTERM kills it (what a shell reports as 143);
 a SIGINT the process inherited as ignored is dropped by the kernel until then, so the
 sweep re-sends it once the handlers are in (counted in :attr:`Outcome.resent`).
+
+A launch file is swept the same way (``ros2 launch`` is the process signalled): its
+start-up is ros2 launch's own until it logs its logging verbosity
+(:attr:`Executable.handlers_line`), and a child of it caught in its interpreter's
+start-up at the signal (before the package's handlers) is Python's doing, not the
+package's (counted in :attr:`Outcome.children_starting`).
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 import os
 import random
+import re
 import signal
 import subprocess
 import tempfile
@@ -47,12 +54,17 @@ from iscm_ros.tools.ros_env import isolated_environment, random_domain_id
 
 #: How the process is stopped: the signals sent and whether it starts with SIGINT ignored.
 VARIANTS = ('SIGINT', 'SIGTERM', 'double SIGINT', 'SIGINT ignored at start')
+#: What a user does to a ``ros2 launch``: Ctrl-C (SIGINT to its process group: launch and
+#: every child at once, then launch's own SIGINT to each child), SIGINT to launch alone,
+#: and Ctrl-C twice.  (Upstream ros2 launch has no SIGTERM handler, a SIGTERM kills it and
+#: orphans its children, and it keeps a SIGINT it inherited as ignored: not swept.)
+LAUNCH_VARIANTS = ('Ctrl-C', 'SIGINT', 'double SIGINT')
 #: Moments are drawn uniformly from [0, MAX_MOMENT_S] seconds after the start.
 MAX_MOMENT_S = 3.0
 #: Longest a process may take to exit after the signal before it counts as hung [s].
 EXIT_TIMEOUT_S = 60.0
 #: Parallel processes of a sweep (2 cores shared: most of a run is waiting).
-WORKERS = 4
+WORKERS = 8
 
 
 @dataclass
@@ -67,6 +79,15 @@ class Executable:
     ready: Optional[str] = None
     #: Checks of the files it leaves in its directory: name -> check(path) -> problem.
     outputs: dict[str, Callable[[str], Optional[str]]] = field(default_factory=dict)
+    #: The ways it is stopped (a subset of VARIANTS and LAUNCH_VARIANTS).
+    variants: Sequence[str] = VARIANTS
+    #: Environment variables set for it on top of the isolated one.
+    env: dict[str, str] = field(default_factory=dict)
+    #: A line on its output that says its signal handling is in place (None: read it from
+    #: /proc, SIGTERM caught, as the package's entry points install it first).
+    handlers_line: Optional[str] = None
+    #: A further check of the outcome (e.g. launch's "finished cleanly"): -> problems.
+    check: Optional[Callable[['Outcome'], list[str]]] = None
 
 
 @dataclass
@@ -94,6 +115,8 @@ class Outcome:
     hung: bool = False
     left_running: bool = False
     files: dict[str, Optional[str]] = field(default_factory=dict)  # name -> problem
+    #: Children (pids) that were still in their interpreter's start-up at the signal.
+    children_starting: list[int] = field(default_factory=list)
 
 
 def signal_masks(pid: int) -> dict[str, int]:
@@ -109,6 +132,26 @@ def signal_masks(pid: int) -> dict[str, int]:
 
 def _caught(pid: int, signum: int) -> bool:
     return bool(signal_masks(pid).get('SigCgt', 0) >> (signum - 1) & 1)
+
+
+def group_members(pgid: int) -> list[int]:
+    """Return the pids of process group ``pgid`` (from /proc)."""
+    members = []
+    for name in os.listdir('/proc'):
+        if name.isdigit():
+            try:
+                with open(f'/proc/{name}/stat', encoding='ascii', errors='replace') as stat:
+                    fields = stat.read().rpartition(')')[2].split()
+            except OSError:
+                continue
+            if int(fields[2]) == pgid:
+                members.append(int(name))
+    return members
+
+
+def _children_starting(pgid: int) -> list[int]:
+    """Return the members of ``pgid`` but its leader that have no SIGTERM handler yet."""
+    return [pid for pid in group_members(pgid) if pid != pgid and not _caught(pid, signal.SIGTERM)]
 
 
 class _Reader(threading.Thread):
@@ -137,18 +180,58 @@ def _send(process: subprocess.Popen, signum: int) -> bool:
     return True
 
 
+def _signum(variant: str) -> int:
+    return signal.SIGTERM if variant == 'SIGTERM' else signal.SIGINT
+
+
+def _handlers_in(case: Case, pid: int, readers: Sequence['_Reader']) -> bool:
+    line = case.executable.handlers_line
+    if line is None:
+        return _caught(pid, signal.SIGTERM)
+    return any(line in reader.text for reader in readers)
+
+
+def _signal(case: Case, process: subprocess.Popen, outcome: Outcome,
+            readers: Sequence['_Reader']) -> None:
+    """Send the case's signal(s) to ``process``; record what the moment was."""
+    ignored = case.variant == 'SIGINT ignored at start'
+    signum = _signum(case.variant)
+    outcome.handlers_installed = _handlers_in(case, process.pid, readers)
+    outcome.ready = any(r.marker_at is not None for r in readers)
+    if case.executable.handlers_line is not None:
+        outcome.children_starting = _children_starting(process.pid)
+    if case.variant == 'Ctrl-C':
+        try:
+            os.killpg(process.pid, signal.SIGINT)
+        except ProcessLookupError:
+            outcome.exited_before_signal = True
+        return
+    if not _send(process, signum):
+        outcome.exited_before_signal = True
+    elif ignored and not outcome.handlers_installed:
+        # The kernel dropped it (inherited SIG_IGN): send it once the handlers are in.
+        deadline = time.monotonic() + EXIT_TIMEOUT_S
+        while process.poll() is None and not _caught(process.pid, signal.SIGTERM) \
+                and time.monotonic() < deadline:
+            time.sleep(0.005)
+        outcome.resent = _send(process, signum)
+    if case.variant == 'double SIGINT':
+        time.sleep(case.second_after)
+        _send(process, signal.SIGINT)
+
+
 def run_case(case: Case) -> Outcome:
     """Start the executable, signal it at the case's moment, wait for it; the outcome."""
     outcome = Outcome(case)
-    ignored = case.variant == 'SIGINT ignored at start'
-    signum = signal.SIGTERM if case.variant == 'SIGTERM' else signal.SIGINT
     args = list(case.executable.args)
-    if ignored:  # as a script's `cmd &` job starts: SIGINT ignored, inherited over exec
-        args = ['sh', '-c', 'trap "" INT; exec "$@"', 'sh'] + args
+    if case.variant == 'SIGINT ignored at start':  # as a script's `cmd &` job starts:
+        args = ['sh', '-c', 'trap "" INT; exec "$@"', 'sh'] + args  # inherited over exec
+    env = isolated_environment(random_domain_id())
+    env.update(case.executable.env)
     with tempfile.TemporaryDirectory(prefix='iscm-stop-') as directory:
-        process = subprocess.Popen(args, cwd=directory, env=isolated_environment(
-            random_domain_id()), stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE, text=True, start_new_session=True)
+        process = subprocess.Popen(args, cwd=directory, env=env, stdin=subprocess.DEVNULL,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                                   start_new_session=True)
         start = time.monotonic()
         readers = [_Reader(process.stdout, case.executable.ready),
                    _Reader(process.stderr, case.executable.ready)]
@@ -156,20 +239,7 @@ def run_case(case: Case) -> Outcome:
             reader.start()
         try:
             time.sleep(max(0.0, start + case.moment - time.monotonic()))
-            outcome.handlers_installed = _caught(process.pid, signal.SIGTERM)
-            outcome.ready = any(r.marker_at is not None for r in readers)
-            if not _send(process, signum):
-                outcome.exited_before_signal = True
-            elif ignored and not outcome.handlers_installed:
-                # The kernel dropped it (inherited SIG_IGN): send it once the handlers are in.
-                deadline = time.monotonic() + EXIT_TIMEOUT_S
-                while process.poll() is None and not _caught(process.pid, signal.SIGTERM) \
-                        and time.monotonic() < deadline:
-                    time.sleep(0.005)
-                outcome.resent = _send(process, signum)
-            if case.variant == 'double SIGINT':
-                time.sleep(case.second_after)
-                _send(process, signal.SIGINT)
+            _signal(case, process, outcome, readers)
             try:
                 process.wait(timeout=EXIT_TIMEOUT_S)
             except subprocess.TimeoutExpired:
@@ -178,14 +248,18 @@ def run_case(case: Case) -> Outcome:
             if process.poll() is None:
                 os.killpg(process.pid, signal.SIGKILL)
                 process.wait()
-            for reader in readers:
-                reader.join(timeout=10.0)
-            try:  # the process group: nothing the executable started may outlive it
+            # The process group: nothing the executable started may outlive it.
+            deadline = time.monotonic() + 5.0
+            while group_members(process.pid) and time.monotonic() < deadline:
+                time.sleep(0.05)  # a child of ros2 launch may still be exiting
+            try:
                 os.killpg(process.pid, 0)
                 outcome.left_running = True
                 os.killpg(process.pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+            for reader in readers:
+                reader.join(timeout=10.0)
         outcome.returncode = process.returncode
         outcome.stdout, outcome.stderr = readers[0].text, readers[1].text
         names = sorted(os.listdir(directory))
@@ -203,7 +277,7 @@ def run_case(case: Case) -> Outcome:
 def problems(outcome: Outcome) -> list[str]:
     """Return what is wrong with ``outcome`` (empty: the process stopped cleanly)."""
     case, code = outcome.case, outcome.returncode
-    signum = signal.SIGTERM if case.variant == 'SIGTERM' else signal.SIGINT
+    signum = _signum(case.variant)
     found = []
     if outcome.hung:
         found.append(f'still running {EXIT_TIMEOUT_S:g} s after the signal')
@@ -219,22 +293,46 @@ def problems(outcome: Outcome) -> list[str]:
         if code not in (0, 1, -signum, 128 + signum):
             found.append(f'exit status {code} during interpreter start-up')
         return found
-    if 'Traceback' in outcome.stderr or 'Exception ignored' in outcome.stderr:
+    if case.executable.check is not None:
+        found += case.executable.check(outcome)
+    elif 'Traceback' in outcome.stderr or 'Exception ignored' in outcome.stderr:
         found.append('a traceback on stderr')
-    if case.executable.runs_until_stopped and outcome.ready:
-        allowed = {0}
-    else:
-        allowed = {0, 128 + signum}
+    # An executable that runs until stopped exits 0 on a stop at any moment after its
+    # handlers are in (before its node exists too: ros2 launch calls anything else a death).
+    allowed = {0} if case.executable.runs_until_stopped else {0, 128 + signum}
     if code not in allowed:
         found.append(f'exit status {code}, expected {sorted(allowed)}'
                      + (' (its node existed)' if outcome.ready else ''))
     return found
 
 
+_STARTED = re.compile(r'\[(\S+)\]: process started with pid \[(\d+)\]')
+_CLEAN = re.compile(r'process has finished cleanly \[pid (\d+)\]')
+
+
+def launch_problems(outcome: Outcome) -> list[str]:
+    """
+    Return what is wrong with a ``ros2 launch`` run: a child not "finished cleanly".
+
+    A child still in its interpreter's start-up at the signal (no handler of the package
+    yet) is Python's to end, and is not judged.
+    """
+    text = outcome.stdout + outcome.stderr
+    clean = {int(pid) for pid in _CLEAN.findall(text)}
+    found = []
+    for name, pid in _STARTED.findall(text):
+        if int(pid) not in clean and int(pid) not in outcome.children_starting:
+            found.append(f'{name} (pid {pid}) did not finish cleanly')
+    if not outcome.children_starting and ('Traceback' in text or 'Exception ignored' in text):
+        found.append('a traceback in the output')
+    return found
+
+
 def describe(outcome: Outcome, found: Sequence[str]) -> str:
     """Return one failure's report: the case, what is wrong, the end of stderr."""
     case = outcome.case
-    tail = '\n    '.join(outcome.stderr.strip().splitlines()[-12:])
+    text = outcome.stderr if case.executable.check is None else outcome.stdout + outcome.stderr
+    tail = '\n    '.join(text.strip().splitlines()[-12:])
     return (f'{case.executable.name} {case.variant} at {case.moment:.3f} s '
             f'(handlers {"in" if outcome.handlers_installed else "not yet in"}, node '
             f'{"ready" if outcome.ready else "not ready"}): {"; ".join(found)}; status '
@@ -247,11 +345,17 @@ def moments(seed: int, count: int) -> list[float]:
     return [round(chooser.uniform(0.0, MAX_MOMENT_S), 3) for _ in range(count)]
 
 
-def sweep(executable: Executable, seed: int, count: int,
-          variants: Sequence[str] = VARIANTS, workers: int = WORKERS) -> list[Outcome]:
-    """Run ``count`` seeded moments of every variant of ``executable``, ``workers`` at once."""
+def cases(executables: Sequence[Executable], seed: int, count: int) -> list[Case]:
+    """Return ``count`` seeded moments of every variant of every one of ``executables``."""
     chooser = random.Random(seed)
-    cases = [Case(executable, variant, moment, round(chooser.uniform(0.0, 0.3), 3))
-             for variant in variants for moment in moments(chooser.randrange(2**32), count)]
+    return [Case(executable, variant, moment, round(chooser.uniform(0.0, 0.3), 3))
+            for executable in executables for variant in executable.variants
+            for moment in moments(chooser.randrange(2**32), count)]
+
+
+def sweep(all_cases: Sequence[Case], workers: int = WORKERS) -> list[Outcome]:
+    """Run ``all_cases``, ``workers`` processes at once (longest moments first)."""
+    order = sorted(range(len(all_cases)), key=lambda i: -all_cases[i].moment)
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(run_case, cases))
+        done = dict(zip(order, pool.map(run_case, [all_cases[i] for i in order])))
+    return [done[i] for i in range(len(all_cases))]

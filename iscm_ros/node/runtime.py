@@ -23,12 +23,13 @@ loop between two callbacks, and the node is destroyed before the context is shut
 
 from __future__ import annotations
 
+from contextlib import contextmanager, ExitStack
 import re
 import sys
-from typing import Any, Callable, Mapping, Optional, Union
+from typing import Any, Callable, Iterator, Mapping, Optional, Union
 
 from iscm_ros.interface import EXECUTORS
-from iscm_ros.node.shutdown import STOP, StopRequest
+from iscm_ros.node.shutdown import ros_session, STOP, StopRequest
 from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import check_ros_arguments, ConfigError, ParameterSpec
 import rclpy
@@ -37,7 +38,6 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.logging import get_logger_level, LoggingSeverity, set_logger_level
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 RCLError = _rclpy.RCLError
@@ -76,12 +76,13 @@ def spin_until_shutdown(executor: Executor, stop: Union[Future, StopRequest],
         executor.spin_once(timeout_sec=timeout)
 
 
-def _init(args: Optional[list[str]]) -> None:
-    """rclpy.init, without rcl's own log line on a refusal (the caller's line says it)."""
+@contextmanager
+def _quiet_rcl() -> Iterator[None]:
+    """Keep rcl's own log line on an rclpy.init refusal quiet (the caller's line says it)."""
     level = get_logger_level('rcl')
     set_logger_level('rcl', LoggingSeverity.FATAL)
     try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        yield
     finally:
         if get_logger_level('rcl') == LoggingSeverity.FATAL:  # not set by --log-level
             set_logger_level('rcl', level)
@@ -108,31 +109,26 @@ def run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
 
 def _run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
          logger: Any, args: Optional[list[str]]) -> int:
-    try:
-        check_ros_arguments(sys.argv if args is None else args, specs)
-        _init(args)
-    except (ConfigError, RCLError) as error:
-        logger.fatal(f'cannot start: {_one_line(error)}')
-        return 1
-    node = executor = None
-    tick_loop = TickLoop()
-    try:
-        STOP.checkpoint()  # stopped before the node exists: nothing to finish
-        node = node_factory(tick_loop=tick_loop)
-        executor = make_executor(node.get_parameter('executor').value)
-        executor.add_node(node)
-        spin_until_shutdown(executor, STOP, tick_loop)
-    except (ConfigError, ParameterException) as error:
-        logger.fatal(f'invalid parameters: {_one_line(error)}')
-        return 1
-    except ExternalShutdownException:
-        pass
-    finally:
-        # A further signal (Ctrl-C reaches a node twice under ros2 launch: the terminal's
-        # process group, then launch itself) is only recorded: the teardown runs to its end.
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    with ExitStack() as stack:
+        try:
+            check_ros_arguments(sys.argv if args is None else args, specs)
+            with _quiet_rcl():
+                session = stack.enter_context(ros_session(args))
+        except (ConfigError, RCLError) as error:
+            logger.fatal(f'cannot start: {_one_line(error)}')
+            return 1
+        # Leaving the block ends the session: executor, node, context, in that order (a
+        # further signal, e.g. the second Ctrl-C under ros2 launch, is only recorded).
+        tick_loop = TickLoop()
+        try:
+            STOP.checkpoint()  # stopped before the node exists: nothing to finish
+            node = session.add_node(node_factory(tick_loop=tick_loop))
+            executor = session.add_executor(make_executor(node.get_parameter('executor').value))
+            executor.add_node(node)
+            spin_until_shutdown(executor, STOP, tick_loop)
+        except (ConfigError, ParameterException) as error:
+            logger.fatal(f'invalid parameters: {_one_line(error)}')
+            return 1
+        except ExternalShutdownException:
+            pass
     return 0

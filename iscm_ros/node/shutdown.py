@@ -24,18 +24,28 @@ callbacks always finish, the node is destroyed before its context is shut down, 
 nothing is published on a context that is gone.
 
 Before a node exists there is nothing to finish: :meth:`StopRequest.checkpoint` raises
-:class:`Interrupted` if a stop was requested, and :func:`launch` ends the process with
-128 + the signal number (130 for SIGINT, 143 for SIGTERM), as a shell reports a job the
-signal killed, without a traceback.  Tools that compute a result (a sweep, a URDF, a
-benchmark) run *abortable*: the handler raises :class:`Interrupted` at once (just after
-the import in progress, if any: an extension module would turn it into an ImportError;
-again after a finaliser that swallowed it), their
-``finally`` blocks clean up (an output file is written under a temporary name and
-renamed when complete, :func:`~iscm_ros.tools.cli.atomic_output`), and they end the
-same way.  :meth:`StopRequest.deferred` shields a cleanup from that exception.
+:class:`Interrupted` if a stop was requested, and :func:`launch` ends the process without
+a traceback.  An executable that runs until stopped (a node, iscm-replay, iscm-monitor)
+exits 0 then too: a stop is what it waits for, and ``ros2 launch`` reports any other
+status as "process has died" (a Ctrl-C while a launch is still starting its nodes).
+Tools that compute a result (a sweep, a URDF, a benchmark) run *abortable*: the handler
+raises :class:`Interrupted` at once (just after the import in progress, if any: an
+extension module would turn it into an ImportError; again after a finaliser that
+swallowed it), their ``finally`` blocks clean up (an output file is written under a
+temporary name and renamed when complete, :func:`~iscm_ros.tools.cli.atomic_output`),
+and they exit with 128 + the signal number (130 for SIGINT, 143 for SIGTERM), as a shell
+reports a job the signal killed.  :meth:`StopRequest.deferred` shields a cleanup from
+that exception.
 
-ROS-free, and cheap to import: :mod:`iscm_ros.entry_points` installs it before anything
-heavy is imported.
+:func:`ros_session` is the one place a process's ROS context begins and ends: rclpy
+initialised *without* its own signal handlers (they shut the context down from the signal,
+under a loop that is still publishing), and on leaving, whatever the cause, the executors
+shut down, then the nodes destroyed, then the context shut down, shielded from signals.
+Nothing else in the package shuts a context down, so no code can publish on a context that
+is gone: a loop ends by looking at :data:`STOP`, and only then is the context ended.
+
+Cheap to import (rclpy is imported by :func:`ros_session` only):
+:mod:`iscm_ros.entry_points` installs the handlers before anything heavy is imported.
 """
 
 from __future__ import annotations
@@ -45,7 +55,7 @@ import importlib
 import signal
 import sys
 import time
-from typing import Any, Iterator, Optional
+from typing import Any, Iterator, Optional, Sequence
 
 #: The signals that stop a process.
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -191,13 +201,68 @@ class StopRequest:
 STOP = StopRequest()
 
 
+class RosSession:
+    """What :func:`ros_session` tears down: its context, and the executors and nodes added."""
+
+    def __init__(self, context: Any) -> None:
+        self.context = context
+        self._executors: list[Any] = []
+        self._nodes: list[Any] = []
+
+    def add_node(self, node: Any) -> Any:
+        """Destroy ``node`` when the session ends (after the executors); return it."""
+        self._nodes.append(node)
+        return node
+
+    def add_executor(self, executor: Any) -> Any:
+        """Shut ``executor`` down when the session ends (before the nodes); return it."""
+        self._executors.append(executor)
+        return executor
+
+    def close(self) -> None:
+        """Shut the executors down, destroy the nodes, shut the context down: in that order."""
+        import rclpy
+
+        for executor in reversed(self._executors):
+            executor.shutdown(timeout_sec=1.0)
+        for node in reversed(self._nodes):
+            node.destroy_node()
+        self._executors.clear()
+        self._nodes.clear()
+        rclpy.try_shutdown(context=self.context)
+
+
+@contextmanager
+def ros_session(args: Optional[Sequence[str]] = None,
+                context: Any = None) -> Iterator[RosSession]:
+    """
+    Initialise rclpy (``args``, ``context``: rclpy.init's) without its signal handlers.
+
+    The block's end (its normal end, a stop request, an error) closes the session
+    (:meth:`RosSession.close`) with signals deferred; see the module docstring.  An
+    rclpy.init refusal (RCLError) propagates and leaves nothing to close.
+    """
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=None if args is None else list(args), context=context,
+               signal_handler_options=SignalHandlerOptions.NO)
+    session = RosSession(context)
+    try:
+        yield session
+    finally:
+        with STOP.deferred():
+            session.close()
+
+
 def launch(module: str, abortable: bool = False) -> int:
     """
     Run ``module.main()`` as an installed executable: the signals handled before its import.
 
     ``abortable``: a tool with nothing to finish (see the module docstring).  Returns the
-    exit status: ``main``'s, or 128 + the signal number when it stopped before a node
-    existed.  A signal after that (the process exiting) is ignored.
+    exit status: ``main``'s; when a stop ended it early (:class:`Interrupted`), 128 + the
+    signal number for an abortable tool, 0 for the others.  A signal after that (the
+    process exiting) is ignored.
     """
     STOP.install()
     STOP.for_process()
@@ -212,9 +277,9 @@ def launch(module: str, abortable: bool = False) -> int:
         finally:
             STOP.install(abortable=False)  # from here a signal is only recorded
     except Interrupted as interrupted:
-        return interrupted.exit_status
+        return interrupted.exit_status if abortable else 0
     except KeyboardInterrupt:  # raised by a library's own handler
-        return 128 + (STOP.signum or signal.SIGINT)
+        return 128 + (STOP.signum or signal.SIGINT) if abortable else 0
     finally:
         # Python's finalisation puts back SIG_DFL for every signal with a Python handler,
         # so a late signal would kill the exiting process; it has nothing left to stop.

@@ -48,10 +48,11 @@ from typing import Any, Deque, Optional, Sequence, TextIO
 
 from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_STATES_TOPIC,
                                 JOINT_VELOCITY_FIELDS, STATE_TOPICS, UNITS)
-from iscm_ros.node.shutdown import STOP, StopRequest
+from iscm_ros.node.shutdown import ros_session, STOP, StopRequest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -363,47 +364,43 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 def _monitor(arguments: list[str], args: argparse.Namespace, names: dict[str, str],
              stop: StopRequest) -> int:
-    context = Context()
-    node = executor = None
     try:
-        rclpy.init(args=['iscm-monitor'] + arguments, context=context,
-                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        stop.checkpoint()  # stopped before the node exists: nothing to finish
-        node = rclpy.create_node(f'iscm_monitor_{os.getpid()}', context=context,
-                                 start_parameter_services=False)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        state = MonitorState()
-        # Best effort is compatible with reliable and best-effort publishers alike.
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
-                         reliability=ReliabilityPolicy.BEST_EFFORT)
-
-        def on_joint_state(message: JointState, info: dict) -> None:
-            stamp = message.header.stamp
-            state.add_joint_state(
-                JointValues(stamp.sec * 1_000_000_000 + stamp.nanosec, message.name,
-                            message.position, message.velocity),
-                info.get('publication_sequence_number'), time.monotonic())
-
-        node.create_subscription(JointState, names[JOINT_STATES_TOPIC], on_joint_state, qos)
-        for topic in FLOAT_TOPICS:
-            def on_float(message: Float64, info: dict, topic: str = topic) -> None:
-                state.add_float(topic, message.data, info.get('publication_sequence_number'),
-                                time.monotonic())
-
-            node.create_subscription(Float64, names[topic], on_float, qos)
-        return _run(args, state, names, executor, stop)
+        with ros_session(['iscm-monitor'] + arguments, Context()) as session:
+            stop.checkpoint()  # stopped before the node exists: nothing to finish
+            node = session.add_node(rclpy.create_node(
+                f'iscm_monitor_{os.getpid()}', context=session.context,
+                start_parameter_services=False))
+            executor = session.add_executor(SingleThreadedExecutor(context=session.context))
+            executor.add_node(node)
+            state = MonitorState()
+            _subscribe(node, names, state)
+            return _run(args, state, names, executor, stop)
     except Exception as error:  # one line, not a traceback
         if stop.requested:
             return 0
         print(f'iscm-monitor: error: {" ".join(str(error).split())}', file=sys.stderr)
         return 2
-    finally:
-        if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown(context=context)
+
+
+def _subscribe(node: Node, names: dict[str, str], state: MonitorState) -> None:
+    # Best effort is compatible with reliable and best-effort publishers alike.
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
+                     reliability=ReliabilityPolicy.BEST_EFFORT)
+
+    def on_joint_state(message: JointState, info: dict) -> None:
+        stamp = message.header.stamp
+        state.add_joint_state(
+            JointValues(stamp.sec * 1_000_000_000 + stamp.nanosec, message.name,
+                        message.position, message.velocity),
+            info.get('publication_sequence_number'), time.monotonic())
+
+    node.create_subscription(JointState, names[JOINT_STATES_TOPIC], on_joint_state, qos)
+    for topic in FLOAT_TOPICS:
+        def on_float(message: Float64, info: dict, topic: str = topic) -> None:
+            state.add_float(topic, message.data, info.get('publication_sequence_number'),
+                            time.monotonic())
+
+        node.create_subscription(Float64, names[topic], on_float, qos)
 
 
 def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],

@@ -52,7 +52,7 @@ import time
 from typing import Any, Optional, Sequence, Union
 
 from iscm_ros.interface import DRIVE_TOPIC, MACPHERSON_JOINT_NAMES
-from iscm_ros.node.shutdown import STOP
+from iscm_ros.node.shutdown import ros_session, STOP
 from iscm_ros.tools.cli import EXIT_OK, EXIT_USAGE, one_line, OneLineParser, UsageError
 from iscm_ros.tools.recording import read_recording, Recording, RecordingError, replay_rows
 
@@ -186,7 +186,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     with STOP.handling():
         import rclpy
         from rclpy.duration import Duration
-        from rclpy.signals import SignalHandlerOptions
         from rclpy.utilities import remove_ros_args
 
         argv = list(sys.argv if argv is None else [PROG] + list(argv))
@@ -198,17 +197,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except (UsageError, RecordingError) as error:
             print(f'{PROG}: error: {one_line(error)}', file=sys.stderr)
             return EXIT_USAGE
-        # The context is this process's: only STOP ends the replay, never a shutdown of it.
-        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-        node = None
-        try:
+        # Only STOP ends the replay; the session ends the context after it (node first).
+        with ros_session(argv) as session:
             STOP.checkpoint()  # stopped before the node exists: nothing to finish
-            node = rclpy.create_node('iscm_replay')
+            node = session.add_node(rclpy.create_node('iscm_replay'))
             _replay(node, args, recording, Duration(seconds=ACK_TIMEOUT_S))
-        finally:
-            if node is not None:
-                node.destroy_node()
-            rclpy.try_shutdown()
     return EXIT_OK
 
 

@@ -21,8 +21,14 @@ its start by SIGINT, SIGTERM, a double SIGINT, and a SIGINT it inherited as igno
 script's ``cmd &``).  It must exit 0 once its node exists (128 + the signal before, or
 when it is a tool that computes a result and is aborted), print no traceback, leave no
 process of its group and no half-written file (:mod:`signal_sweep`).  The seed is printed
-(set ISCM_SIGNAL_SEED to repeat a sweep).  The default suite runs 5 moments per
-executable and signal; ``--long`` (or ISCM_LONG=1) adds 20 (the ``long`` marker).
+(set ISCM_SIGNAL_SEED to repeat a sweep).  All executables share one pool of parallel
+processes (most of a run is waiting for its moment).  Every launch file in ``launch/``
+is swept the same way through ``ros2 launch`` (Ctrl-C, SIGINT, double SIGINT; every
+child must have "finished cleanly"), where the ros2 launch tools are installed.
+
+The default suite runs 5 moments per executable and signal (launch files: SIGINT only);
+``-m long`` runs the long form, 20 moments of every variant (test/conftest.py leaves the
+``long`` tests out unless the ``-m`` expression names them).
 """
 
 import csv
@@ -35,12 +41,16 @@ import xml.etree.ElementTree as ElementTree
 from iscm_ros.entry_points import EXECUTABLES
 from PIL import Image
 import pytest
-from signal_sweep import describe, Executable, problems, sweep, VARIANTS
+from signal_sweep import (cases, describe, Executable, LAUNCH_VARIANTS, launch_problems,
+                          problems, sweep)
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONFIG = os.path.join(REPO, 'config')
+LAUNCH_DIR = os.path.join(REPO, 'launch')
 SHORT_MOMENTS = 5
 LONG_MOMENTS = 20
+#: What ros2 launch logs once its launch service runs (its SIGINT handling in place).
+LAUNCH_RUNNING = 'Default logging verbosity'
 
 
 def _installed(name: str) -> str:
@@ -112,23 +122,65 @@ def executables() -> dict[str, Executable]:
     }
 
 
+def _installed_prefix(tmp_path_factory) -> str:
+    """
+    Return an ament prefix where ``ros2 launch`` finds the installed package.
+
+    A pip install puts the executables in the venv's bin/, and ros2 launch looks in
+    <prefix>/lib/iscm_ros/: unless the venv has that, a temporary prefix links both.
+    """
+    if os.path.isdir(os.path.join(sys.prefix, 'lib', 'iscm_ros')):
+        return sys.prefix
+    prefix = tmp_path_factory.mktemp('prefix')
+    index = prefix / 'share' / 'ament_index' / 'resource_index' / 'packages'
+    index.mkdir(parents=True)
+    (index / 'iscm_ros').touch()
+    (prefix / 'share' / 'iscm_ros').symlink_to(os.path.join(sys.prefix, 'share', 'iscm_ros'))
+    libexec = prefix / 'lib' / 'iscm_ros'
+    libexec.mkdir(parents=True)
+    for name in EXECUTABLES:
+        (libexec / name).symlink_to(_installed(name))
+    return str(prefix)
+
+
+def launch_files(tmp_path_factory, variants=LAUNCH_VARIANTS) -> list[Executable]:
+    """Return every launch file as ``ros2 launch iscm_ros FILE`` (skip: no ros2 launch)."""
+    ros2 = shutil.which('ros2', path=os.path.dirname(sys.executable))
+    try:
+        import launch  # noqa: F401
+    except ImportError:
+        ros2 = None
+    if ros2 is None:
+        pytest.skip('the ros2 launch tools are not installed (bash ../shared/ros2_cli/'
+                    'install.sh .venv installs them)')
+    prefix = _installed_prefix(tmp_path_factory)
+    env = {'AMENT_PREFIX_PATH': os.pathsep.join(
+        [prefix] + [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
+                    if p])}
+    return [Executable(name, [ros2, 'launch', 'iscm_ros', name], True, 'process started',
+                       variants=variants, env=env, handlers_line=LAUNCH_RUNNING,
+                       check=launch_problems)
+            for name in sorted(os.listdir(LAUNCH_DIR)) if name.endswith('.launch.py')]
+
+
 def _seed() -> int:
     return int(os.environ.get('ISCM_SIGNAL_SEED') or random.SystemRandom().randrange(2**31))
 
 
-def _check(name: str, count: int) -> None:
-    executable = executables()[name]
+def _check(executables: list[Executable], count: int) -> None:
     seed = _seed()
-    print(f'{name}: seed {seed} (ISCM_SIGNAL_SEED={seed} repeats it), {count} moments '
-          f'x {len(VARIANTS)} variants')
-    outcomes = sweep(executable, seed, count)
-    early = sum(not (o.handlers_installed or o.resent or o.exited_before_signal)
-                for o in outcomes)
-    finished = sum(o.exited_before_signal for o in outcomes)
-    resent = sum(o.resent for o in outcomes)
-    ready = sum(o.ready for o in outcomes)
-    print(f'{name}: {len(outcomes)} runs; {ready} after the node existed, {early} during '
-          f'interpreter start-up, {resent} ignored SIGINT re-sent, {finished} done before it')
+    print(f'seed {seed} (ISCM_SIGNAL_SEED={seed} repeats it): {count} moments of '
+          f'{sum(len(e.variants) for e in executables)} (executable, variant) pairs')
+    outcomes = sweep(cases(executables, seed, count))
+    for executable in executables:
+        mine = [o for o in outcomes if o.case.executable is executable]
+        early = sum(not (o.handlers_installed or o.resent or o.exited_before_signal)
+                    for o in mine)
+        print(f'{executable.name}: {len(mine)} runs; {sum(o.ready for o in mine)} once '
+              f'ready, {early} in interpreter start-up, {sum(o.resent for o in mine)} '
+              f'ignored SIGINT re-sent, {sum(o.exited_before_signal for o in mine)} done '
+              f'before it, {sum(bool(o.children_starting) for o in mine)} with a child '
+              f'starting')
     failures = [describe(o, found) for o in outcomes if (found := problems(o))]
     assert not failures, f'seed {seed}: {len(failures)} of {len(outcomes)} runs:\n' + \
         '\n'.join(failures)
@@ -140,14 +192,25 @@ def test_every_console_script_is_covered():
 
 @pytest.mark.ros
 @pytest.mark.slow
-@pytest.mark.parametrize('name', sorted(EXECUTABLES))
-def test_stops_cleanly_at_random_moments(name):
-    _check(name, SHORT_MOMENTS)
+def test_every_executable_stops_cleanly_at_random_moments():
+    _check(list(executables().values()), SHORT_MOMENTS)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_every_launch_file_stops_cleanly_at_random_moments(tmp_path_factory):
+    _check(launch_files(tmp_path_factory, variants=('SIGINT',)), SHORT_MOMENTS)
 
 
 @pytest.mark.ros
 @pytest.mark.slow
 @pytest.mark.long
-@pytest.mark.parametrize('name', sorted(EXECUTABLES))
-def test_stops_cleanly_at_many_random_moments(name):
-    _check(name, LONG_MOMENTS)
+def test_every_executable_stops_cleanly_at_many_random_moments():
+    _check(list(executables().values()), LONG_MOMENTS)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+@pytest.mark.long
+def test_every_launch_file_stops_cleanly_at_many_random_moments(tmp_path_factory):
+    _check(launch_files(tmp_path_factory), LONG_MOMENTS)

@@ -99,15 +99,18 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     ``input_rate_hz``, what the source sent per second in the window.
     """
     domain = random_domain_id(avoid_domains)
-    recorder = Recorder(domain, float_topics, typed=typed)
-    source = None if feed is None else feed(recorder.node)
-    process = None
+    recorder = source = process = None
     result: dict[str, Any] = {'domain_id': domain, 'command': args,
                               'subscriber': 'typed' if typed else 'raw'}
     log = tempfile.TemporaryFile(mode='w+')  # a pipe could fill and block the node
     try:
-        process = subprocess.Popen(args, env=ros_environment(domain),
-                                   stdout=subprocess.DEVNULL, stderr=log, text=True)
+        # Ctrl-C waits until what is started is held (the finally block stops it): a
+        # half-built recorder (its executor thread) or an unheld child would outlive us.
+        with STOP.deferred():
+            recorder = Recorder(domain, float_topics, typed=typed)
+            source = None if feed is None else feed(recorder.node)
+            process = subprocess.Popen(args, env=ros_environment(domain),
+                                       stdout=subprocess.DEVNULL, stderr=log, text=True)
         deadline = time.monotonic() + start_timeout
         while min(recorder.counts) == 0:
             if process.poll() is not None or time.monotonic() > deadline:
@@ -148,7 +151,8 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
         with STOP.deferred():  # Ctrl-C stops the bench after the node, never before
             if source is not None:
                 source.close()
-            recorder.close()
+            if recorder is not None:
+                recorder.close()
             if process is not None:
                 stop_process(process)
             log.seek(0)
