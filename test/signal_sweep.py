@@ -29,11 +29,14 @@ interpreter's own KeyboardInterrupt and SIGTERM kills it (what a shell reports a
 a SIGINT the process inherited as ignored is dropped by the kernel until then, so the
 sweep re-sends it once the handlers are in (counted in :attr:`Outcome.resent`).
 
-A launch file is swept the same way (``ros2 launch`` is the process signalled): its
-start-up is ros2 launch's own until it logs its logging verbosity
-(:attr:`Executable.handlers_line`), and a child of it caught in its interpreter's
-start-up at the signal (before the package's handlers) is Python's doing, not the
-package's (counted in :attr:`Outcome.children_starting`).
+A launch file is swept the same way (``ros2 launch`` is the process signalled), with its
+moments counted from when it has started every process of the file
+(:attr:`Executable.started`): a SIGINT while ros2 launch is still spawning them meets
+upstream launch's own races (a KeyboardInterrupt in its asyncio child watcher that hangs
+it; a process spawned after the shutdown began and never stopped), not the package's.
+A child caught in its interpreter's start-up at the signal (before the package's
+handlers) is Python's doing, not the package's (counted in
+:attr:`Outcome.children_starting`).
 """
 
 from __future__ import annotations
@@ -83,9 +86,10 @@ class Executable:
     variants: Sequence[str] = VARIANTS
     #: Environment variables set for it on top of the isolated one.
     env: dict[str, str] = field(default_factory=dict)
-    #: A line on its output that says its signal handling is in place (None: read it from
-    #: /proc, SIGTERM caught, as the package's entry points install it first).
-    handlers_line: Optional[str] = None
+    #: (line, count): the moments count from the ``count``-th ``line`` on its output (a
+    #: launch's "process started"), its handlers in from then; None: from its start, its
+    #: handlers read from /proc (SIGTERM caught: the entry points install them first).
+    started: Optional[tuple[str, int]] = None
     #: A further check of the outcome (e.g. launch's "finished cleanly"): -> problems.
     check: Optional[Callable[['Outcome'], list[str]]] = None
 
@@ -117,6 +121,8 @@ class Outcome:
     files: dict[str, Optional[str]] = field(default_factory=dict)  # name -> problem
     #: Children (pids) that were still in their interpreter's start-up at the signal.
     children_starting: list[int] = field(default_factory=list)
+    #: Why the moments' origin (Executable.started) was never reached, if it was not.
+    not_started: Optional[str] = None
 
 
 def signal_masks(pid: int) -> dict[str, int]:
@@ -184,11 +190,16 @@ def _signum(variant: str) -> int:
     return signal.SIGTERM if variant == 'SIGTERM' else signal.SIGINT
 
 
-def _handlers_in(case: Case, pid: int, readers: Sequence['_Reader']) -> bool:
-    line = case.executable.handlers_line
-    if line is None:
-        return _caught(pid, signal.SIGTERM)
-    return any(line in reader.text for reader in readers)
+def _wait_started(case: Case, process: subprocess.Popen,
+                  readers: Sequence['_Reader']) -> Optional[str]:
+    """Wait for the case's start line(s); return what went wrong (None: started)."""
+    line, count = case.executable.started
+    deadline = time.monotonic() + EXIT_TIMEOUT_S
+    while sum(reader.text.count(line) for reader in readers) < count:
+        if process.poll() is not None or time.monotonic() > deadline:
+            return f'{line!r} {count} time(s) never on its output'
+        time.sleep(0.005)
+    return None
 
 
 def _signal(case: Case, process: subprocess.Popen, outcome: Outcome,
@@ -196,9 +207,10 @@ def _signal(case: Case, process: subprocess.Popen, outcome: Outcome,
     """Send the case's signal(s) to ``process``; record what the moment was."""
     ignored = case.variant == 'SIGINT ignored at start'
     signum = _signum(case.variant)
-    outcome.handlers_installed = _handlers_in(case, process.pid, readers)
+    outcome.handlers_installed = (case.executable.started is not None
+                                  or _caught(process.pid, signal.SIGTERM))
     outcome.ready = any(r.marker_at is not None for r in readers)
-    if case.executable.handlers_line is not None:
+    if case.executable.started is not None:
         outcome.children_starting = _children_starting(process.pid)
     if case.variant == 'Ctrl-C':
         try:
@@ -238,6 +250,9 @@ def run_case(case: Case) -> Outcome:
         for reader in readers:
             reader.start()
         try:
+            if case.executable.started is not None:
+                outcome.not_started = _wait_started(case, process, readers)
+                start = time.monotonic()
             time.sleep(max(0.0, start + case.moment - time.monotonic()))
             _signal(case, process, outcome, readers)
             try:
@@ -284,6 +299,8 @@ def problems(outcome: Outcome) -> list[str]:
     if outcome.left_running:
         found.append('left a process of its group running')
     found += [problem for problem in outcome.files.values() if problem]
+    if outcome.not_started:
+        found.append(outcome.not_started)
     if outcome.exited_before_signal:
         if 'Traceback' in outcome.stderr or code != 0 or case.executable.runs_until_stopped:
             found.append(f'exited by itself (status {code}) before the signal')

@@ -113,7 +113,7 @@ def _run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
         try:
             check_ros_arguments(sys.argv if args is None else args, specs)
             with _quiet_rcl():
-                session = stack.enter_context(ros_session(args))
+                session = stack.enter_context(ros_session(rclpy, args))
         except (ConfigError, RCLError) as error:
             logger.fatal(f'cannot start: {_one_line(error)}')
             return 1

@@ -44,7 +44,7 @@ shut down, then the nodes destroyed, then the context shut down, shielded from s
 Nothing else in the package shuts a context down, so no code can publish on a context that
 is gone: a loop ends by looking at :data:`STOP`, and only then is the context ended.
 
-Cheap to import (rclpy is imported by :func:`ros_session` only):
+ROS-free and cheap to import (:func:`ros_session` drives the rclpy its caller hands it):
 :mod:`iscm_ros.entry_points` installs the handlers before anything heavy is imported.
 """
 
@@ -204,7 +204,8 @@ STOP = StopRequest()
 class RosSession:
     """What :func:`ros_session` tears down: its context, and the executors and nodes added."""
 
-    def __init__(self, context: Any) -> None:
+    def __init__(self, rclpy: Any, context: Any) -> None:
+        self._rclpy = rclpy
         self.context = context
         self._executors: list[Any] = []
         self._nodes: list[Any] = []
@@ -221,33 +222,29 @@ class RosSession:
 
     def close(self) -> None:
         """Shut the executors down, destroy the nodes, shut the context down: in that order."""
-        import rclpy
-
         for executor in reversed(self._executors):
             executor.shutdown(timeout_sec=1.0)
         for node in reversed(self._nodes):
             node.destroy_node()
         self._executors.clear()
         self._nodes.clear()
-        rclpy.try_shutdown(context=self.context)
+        self._rclpy.try_shutdown(context=self.context)
 
 
 @contextmanager
-def ros_session(args: Optional[Sequence[str]] = None,
+def ros_session(rclpy: Any, args: Optional[Sequence[str]] = None,
                 context: Any = None) -> Iterator[RosSession]:
     """
-    Initialise rclpy (``args``, ``context``: rclpy.init's) without its signal handlers.
+    Initialise ``rclpy`` (``args``, ``context``: rclpy.init's) without its signal handlers.
 
     The block's end (its normal end, a stop request, an error) closes the session
     (:meth:`RosSession.close`) with signals deferred; see the module docstring.  An
-    rclpy.init refusal (RCLError) propagates and leaves nothing to close.
+    rclpy.init refusal (RCLError) propagates and leaves nothing to close.  The caller
+    hands its rclpy in: this module imports no ROS (the offline tools use it too).
     """
-    import rclpy
-    from rclpy.signals import SignalHandlerOptions
-
     rclpy.init(args=None if args is None else list(args), context=context,
-               signal_handler_options=SignalHandlerOptions.NO)
-    session = RosSession(context)
+               signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+    session = RosSession(rclpy, context)
     try:
         yield session
     finally:

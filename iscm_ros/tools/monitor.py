@@ -365,7 +365,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 def _monitor(arguments: list[str], args: argparse.Namespace, names: dict[str, str],
              stop: StopRequest) -> int:
     try:
-        with ros_session(['iscm-monitor'] + arguments, Context()) as session:
+        with ros_session(rclpy, ['iscm-monitor'] + arguments, Context()) as session:
             stop.checkpoint()  # stopped before the node exists: nothing to finish
             node = session.add_node(rclpy.create_node(
                 f'iscm_monitor_{os.getpid()}', context=session.context,

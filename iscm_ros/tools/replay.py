@@ -198,7 +198,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f'{PROG}: error: {one_line(error)}', file=sys.stderr)
             return EXIT_USAGE
         # Only STOP ends the replay; the session ends the context after it (node first).
-        with ros_session(argv) as session:
+        with ros_session(rclpy, argv) as session:
             STOP.checkpoint()  # stopped before the node exists: nothing to finish
             node = session.add_node(rclpy.create_node('iscm_replay'))
             _replay(node, args, recording, Duration(seconds=ACK_TIMEOUT_S))

@@ -27,17 +27,19 @@ import shutil
 import subprocess
 import sys
 
-import pytest
-
+from iscm_ros.entry_points import EXECUTABLES
 from iscm_ros.tools.ros_env import isolated_environment, random_domain_id
+import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RECORDING = os.path.join(REPO, 'config', 'macpherson_damper_bump.csv')
 JOBS = 2
+#: The module the installed iscm-replay runs.
+REPLAY_MODULE = 'iscm_ros.tools.replay'
 
-SCRIPT = r'''
+SCRIPT = r"""
 set -u
-"$PY" -c 'import signal; print("SIGINT ignored:", signal.getsignal(signal.SIGINT) == signal.SIG_IGN)' &
+"$PY" -c 'import signal as s; print("SIGINT ignored:", s.getsignal(s.SIGINT) == s.SIG_IGN)' &
 wait $!
 for i in $(seq "$JOBS"); do
     "$REPLAY" --loop --rate-scale 2 --wait-subscribers 0 "$RECORDING" >"out$i" 2>"err$i" &
@@ -49,19 +51,20 @@ done
 sleep 1.2
 for i in $(seq "$JOBS"); do kill -INT "$(cat "pid$i")"; done
 for i in $(seq "$JOBS"); do wait "$(cat "pid$i")"; echo "status$i $?"; done
-'''
+"""
 
 
 @pytest.mark.ros
 @pytest.mark.slow
 def test_a_looping_replay_started_with_ampersand_stops_on_sigint(tmp_path):
+    assert EXECUTABLES['iscm-replay'][0] == REPLAY_MODULE
     replay = shutil.which('iscm-replay', path=os.path.dirname(sys.executable))
     assert replay is not None, 'iscm-replay is not installed: run scripts/setup_venv.sh'
     env = isolated_environment(random_domain_id())
     env.update(PY=sys.executable, REPLAY=replay, RECORDING=RECORDING, JOBS=str(JOBS))
     result = subprocess.run(['bash', '-c', SCRIPT], cwd=tmp_path, env=env, text=True,
                             stdin=subprocess.DEVNULL, capture_output=True, timeout=120)
-    assert "SIGINT ignored: True" in result.stdout, \
+    assert 'SIGINT ignored: True' in result.stdout, \
         f'the background job did not start with SIGINT ignored:\n{result.stdout}'
     for job in range(1, JOBS + 1):
         err = (tmp_path / f'err{job}').read_text()

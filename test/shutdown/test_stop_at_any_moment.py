@@ -24,7 +24,9 @@ process of its group and no half-written file (:mod:`signal_sweep`).  The seed i
 (set ISCM_SIGNAL_SEED to repeat a sweep).  All executables share one pool of parallel
 processes (most of a run is waiting for its moment).  Every launch file in ``launch/``
 is swept the same way through ``ros2 launch`` (Ctrl-C, SIGINT, double SIGINT; every
-child must have "finished cleanly"), where the ros2 launch tools are installed.
+child must have "finished cleanly"), where the ros2 launch tools are installed, with the
+moments counted from when launch has started the file's every process (see
+:mod:`signal_sweep` for why).
 
 The default suite runs 5 moments per executable and signal (launch files: SIGINT only);
 ``-m long`` runs the long form, 20 moments of every variant (test/conftest.py leaves the
@@ -41,16 +43,23 @@ import xml.etree.ElementTree as ElementTree
 from iscm_ros.entry_points import EXECUTABLES
 from PIL import Image
 import pytest
-from signal_sweep import (cases, describe, Executable, LAUNCH_VARIANTS, launch_problems,
-                          problems, sweep)
+from signal_sweep import (cases, describe, Executable, launch_problems, LAUNCH_VARIANTS,
+                          problems, sweep, WORKERS)
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONFIG = os.path.join(REPO, 'config')
 LAUNCH_DIR = os.path.join(REPO, 'launch')
 SHORT_MOMENTS = 5
 LONG_MOMENTS = 20
-#: What ros2 launch logs once its launch service runs (its SIGINT handling in place).
-LAUNCH_RUNNING = 'Default logging verbosity'
+#: What ros2 launch logs for each process it starts; the moments count from the last.
+LAUNCH_STARTED = 'process started with pid'
+#: How long ros2 launch waits for a child to stop after its SIGINT, then SIGTERM [s].
+LAUNCH_STOP_S = 20.0
+#: Parallel launches (each starts up to 5 processes; 2 shared cores).
+LAUNCH_WORKERS = 4
+#: The processes each launch file starts (with its default arguments).
+LAUNCH_PROCESSES = {'four_corners.launch.py': 4, 'front_axle.launch.py': 2,
+                    'iscm.launch.py': 1, 'macpherson.launch.py': 1, 'replay.launch.py': 2}
 
 
 def _installed(name: str) -> str:
@@ -157,21 +166,26 @@ def launch_files(tmp_path_factory, variants=LAUNCH_VARIANTS) -> list[Executable]
     env = {'AMENT_PREFIX_PATH': os.pathsep.join(
         [prefix] + [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
                     if p])}
-    return [Executable(name, [ros2, 'launch', 'iscm_ros', name], True, 'process started',
-                       variants=variants, env=env, handlers_line=LAUNCH_RUNNING,
-                       check=launch_problems)
-            for name in sorted(os.listdir(LAUNCH_DIR)) if name.endswith('.launch.py')]
+    names = sorted(name for name in os.listdir(LAUNCH_DIR) if name.endswith('.launch.py'))
+    assert set(names) == set(LAUNCH_PROCESSES), 'LAUNCH_PROCESSES: one entry per launch file'
+    # A busy machine may take longer than launch's 5 s to stop a starved child: that is
+    # load, not a stop that fails (a hung child still fails, LAUNCH_STOP_S later).
+    timeouts = [f'sigterm_timeout:={LAUNCH_STOP_S:g}', f'sigkill_timeout:={LAUNCH_STOP_S:g}']
+    return [Executable(name, [ros2, 'launch', 'iscm_ros', name] + timeouts, True, 'configured',
+                       variants=variants, env=env,
+                       started=(LAUNCH_STARTED, LAUNCH_PROCESSES[name]), check=launch_problems)
+            for name in names]
 
 
 def _seed() -> int:
     return int(os.environ.get('ISCM_SIGNAL_SEED') or random.SystemRandom().randrange(2**31))
 
 
-def _check(executables: list[Executable], count: int) -> None:
+def _check(executables: list[Executable], count: int, workers: int = WORKERS) -> None:
     seed = _seed()
     print(f'seed {seed} (ISCM_SIGNAL_SEED={seed} repeats it): {count} moments of '
           f'{sum(len(e.variants) for e in executables)} (executable, variant) pairs')
-    outcomes = sweep(cases(executables, seed, count))
+    outcomes = sweep(cases(executables, seed, count), workers)
     for executable in executables:
         mine = [o for o in outcomes if o.case.executable is executable]
         early = sum(not (o.handlers_installed or o.resent or o.exited_before_signal)
@@ -186,6 +200,7 @@ def _check(executables: list[Executable], count: int) -> None:
         '\n'.join(failures)
 
 
+@pytest.mark.ros
 def test_every_console_script_is_covered():
     assert set(executables()) == set(EXECUTABLES)
 
@@ -199,7 +214,7 @@ def test_every_executable_stops_cleanly_at_random_moments():
 @pytest.mark.ros
 @pytest.mark.slow
 def test_every_launch_file_stops_cleanly_at_random_moments(tmp_path_factory):
-    _check(launch_files(tmp_path_factory, variants=('SIGINT',)), SHORT_MOMENTS)
+    _check(launch_files(tmp_path_factory, variants=('SIGINT',)), SHORT_MOMENTS, LAUNCH_WORKERS)
 
 
 @pytest.mark.ros
@@ -213,4 +228,4 @@ def test_every_executable_stops_cleanly_at_many_random_moments():
 @pytest.mark.slow
 @pytest.mark.long
 def test_every_launch_file_stops_cleanly_at_many_random_moments(tmp_path_factory):
-    _check(launch_files(tmp_path_factory), LONG_MOMENTS)
+    _check(launch_files(tmp_path_factory), LONG_MOMENTS, LAUNCH_WORKERS)
