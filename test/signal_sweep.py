@@ -34,9 +34,11 @@ moments counted from when it has started every process of the file
 (:attr:`Executable.started`): a SIGINT while ros2 launch is still spawning them meets
 upstream launch's own races (a KeyboardInterrupt in its asyncio child watcher that hangs
 it; a process spawned after the shutdown began and never stopped), not the package's.
-A child caught in its interpreter's start-up at the signal (before the package's
-handlers) is Python's doing, not the package's (counted in
-:attr:`Outcome.children_starting`).
+Upstream launch also hangs or dies (status -2) on a second SIGINT soon after the first:
+for that variant only the package's processes are judged (each one launch told to stop
+must have finished cleanly), not launch's own end.  A child caught in its interpreter's
+start-up at the signal (before the package's handlers) is Python's doing, not the
+package's (counted in :attr:`Outcome.children_starting`).
 """
 
 from __future__ import annotations
@@ -92,6 +94,9 @@ class Executable:
     started: Optional[tuple[str, int]] = None
     #: A further check of the outcome (e.g. launch's "finished cleanly"): -> problems.
     check: Optional[Callable[['Outcome'], list[str]]] = None
+    #: Variants where the process signalled is upstream code (ros2 launch) whose own end
+    #: is not judged: only ``check``, on the package's processes it stopped.
+    upstream_variants: Sequence[str] = ()
 
 
 @dataclass
@@ -294,6 +299,8 @@ def problems(outcome: Outcome) -> list[str]:
     case, code = outcome.case, outcome.returncode
     signum = _signum(case.variant)
     found = []
+    if case.variant in case.executable.upstream_variants:
+        return [outcome.not_started] if outcome.not_started else case.executable.check(outcome)
     if outcome.hung:
         found.append(f'still running {EXIT_TIMEOUT_S:g} s after the signal')
     if outcome.left_running:
@@ -325,6 +332,7 @@ def problems(outcome: Outcome) -> list[str]:
 
 _STARTED = re.compile(r'\[(\S+)\]: process started with pid \[(\d+)\]')
 _CLEAN = re.compile(r'process has finished cleanly \[pid (\d+)\]')
+_SIGNALLED = re.compile(r"\[(\S+)\]: sending signal '\w+' to process")
 
 
 def launch_problems(outcome: Outcome) -> list[str]:
@@ -336,8 +344,12 @@ def launch_problems(outcome: Outcome) -> list[str]:
     """
     text = outcome.stdout + outcome.stderr
     clean = {int(pid) for pid in _CLEAN.findall(text)}
+    signalled = set(_SIGNALLED.findall(text))
+    upstream = outcome.case.variant in outcome.case.executable.upstream_variants
     found = []
     for name, pid in _STARTED.findall(text):
+        if upstream and name not in signalled:
+            continue  # ros2 launch hung or died before it told this child to stop
         if int(pid) not in clean and int(pid) not in outcome.children_starting:
             found.append(f'{name} (pid {pid}) did not finish cleanly')
     if not outcome.children_starting and ('Traceback' in text or 'Exception ignored' in text):

@@ -173,7 +173,8 @@ def launch_files(tmp_path_factory, variants=LAUNCH_VARIANTS) -> list[Executable]
     timeouts = [f'sigterm_timeout:={LAUNCH_STOP_S:g}', f'sigkill_timeout:={LAUNCH_STOP_S:g}']
     return [Executable(name, [ros2, 'launch', 'iscm_ros', name] + timeouts, True, 'configured',
                        variants=variants, env=env,
-                       started=(LAUNCH_STARTED, LAUNCH_PROCESSES[name]), check=launch_problems)
+                       started=(LAUNCH_STARTED, LAUNCH_PROCESSES[name]), check=launch_problems,
+                       upstream_variants=('double SIGINT',))
             for name in names]
 
 
