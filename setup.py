@@ -47,10 +47,9 @@ setup(
     package_data={package_name: ['py.typed', 'tools/bench/floor.c']},
     data_files=data_files,
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
-    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml'],
+    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml', 'scipy'],
     extras_require={
-        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'scipy',
-                 'yourdfpy'],
+        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',
@@ -77,6 +76,7 @@ setup(
             'macpherson-urdf = iscm_ros.entry_points:macpherson_urdf',
             'iscm-suspension = iscm_ros.entry_points:iscm_suspension',
             'iscm-replay = iscm_ros.entry_points:iscm_replay',
+            'iscm-ride = iscm_ros.entry_points:iscm_ride',
         ],
     },
 )

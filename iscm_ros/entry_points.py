@@ -40,6 +40,7 @@ EXECUTABLES: dict[str, tuple[str, bool]] = {
     'iscm-urdf': ('iscm_ros.tools.urdf', True),
     'macpherson-urdf': ('iscm_ros.tools.macpherson_urdf', True),
     'iscm-bench': ('iscm_ros.tools.bench', True),
+    'iscm-ride': ('iscm_ros.tools.ride', True),
 }
 
 
@@ -63,3 +64,4 @@ iscm_suspension = _entry('iscm-suspension')
 iscm_urdf = _entry('iscm-urdf')
 macpherson_urdf = _entry('macpherson-urdf')
 iscm_bench = _entry('iscm-bench')
+iscm_ride = _entry('iscm-ride')

@@ -81,6 +81,15 @@ def _csv_rows(rows: int):
     return check
 
 
+def _csv_complete(path: str):
+    with open(path, encoding='utf-8', newline='') as stream:
+        text = stream.read()
+    table = list(csv.reader(text.splitlines()))
+    if not text.endswith('\n') or len(table) < 2 or len({len(row) for row in table}) != 1:
+        return f'{os.path.basename(path)}: incomplete CSV ({len(table)} lines)'
+    return None
+
+
 def _png(path: str):
     try:
         with Image.open(path) as image:
@@ -123,6 +132,10 @@ def executables() -> dict[str, Executable]:
         'macpherson-urdf': Executable('macpherson-urdf', [
             _installed('macpherson-urdf'), '-o', 'corner.urdf'], False,
             outputs={'corner.urdf': _xml}),
+        'iscm-ride': Executable('iscm-ride', [
+            _installed('iscm-ride'), '--params-file', os.path.join(CONFIG, 'quarter_car.yaml'),
+            '--csv', 'ride.csv', '--plot', 'ride.png'], False,
+            outputs={'ride.csv': _csv_complete, 'ride.png': _png}),
         # The node section: the bench's own rclpy node and the node processes it starts
         # (none may outlive it).
         'iscm-bench': Executable('iscm-bench', [
