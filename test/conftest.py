@@ -18,8 +18,8 @@ Test-wide settings and fixtures.
 - ``test/support/`` (the shared harnesses and helpers) is importable by its module names.
 - Hypothesis is derandomised in CI (CI=true).
 - ``domain``: a random ROS_DOMAIN_ID of this worker's share (see helpers.worker_domain_ids).
-- Tests marked ``long`` (soaks, long signal sweeps) run on demand only: with ``--long`` or
-  ``ISCM_LONG=1``; otherwise they are skipped, saying how to run them.
+- Tests marked ``long`` (soaks, long signal sweeps) run on demand only: with ``--long``,
+  ``ISCM_LONG=1`` or ``-m long``; otherwise they are deselected.
 """
 
 import os
@@ -38,10 +38,6 @@ settings.register_profile('ci', derandomize=True, print_blob=True)
 if os.environ.get('CI'):
     settings.load_profile('ci')
 
-#: The reason a ``long`` test gives when it is left out.
-LONG_REASON = 'on demand: run with --long'
-
-
 def pytest_addoption(parser: pytest.Parser) -> None:
     """Add ``--long``: run the on-demand tests (marked ``long``) too."""
     parser.addoption('--long', action='store_true', default=False,
@@ -49,18 +45,19 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def long_tests_wanted(config: pytest.Config) -> bool:
-    """Whether this run includes the ``long`` tests (--long or ISCM_LONG=1)."""
-    return config.getoption('--long') or os.environ.get('ISCM_LONG', '') == '1'
+    """Whether this run includes the ``long`` tests (--long, ISCM_LONG=1 or ``-m`` naming it)."""
+    return (config.getoption('--long') or os.environ.get('ISCM_LONG', '') == '1'
+            or 'long' in (config.getoption('markexpr') or ''))
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list) -> None:
-    """Skip the tests marked ``long`` unless they are asked for."""
+    """Leave out (deselect) the ``long`` tests unless they are asked for."""
     if long_tests_wanted(config):
         return
-    skip = pytest.mark.skip(reason=LONG_REASON)
-    for item in items:
-        if 'long' in item.keywords:
-            item.add_marker(skip)
+    kept = [item for item in items if item.get_closest_marker('long') is None]
+    if len(kept) < len(items):
+        config.hook.pytest_deselected(items=[i for i in items if i.get_closest_marker('long')])
+        items[:] = kept
 
 
 @pytest.fixture

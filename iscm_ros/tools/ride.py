@@ -37,9 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from typing import Any, Optional, Sequence
 
 from iscm_ros.interface import MACPHERSON_NODE_NAME
@@ -136,19 +134,6 @@ def format_summary(summary: dict[str, Any], duration: float, rate: float) -> str
     return '\n'.join(lines)
 
 
-def write_csv_atomic(path: str, history: RideHistory) -> None:
-    """Write the history to a temporary file next to ``path``, then rename it onto it."""
-    directory = os.path.dirname(os.path.abspath(path))
-    handle, temporary = tempfile.mkstemp(prefix='.iscm-ride-', suffix='.csv', dir=directory)
-    os.close(handle)
-    try:
-        write_csv_rows(temporary, CSV_HEADER, list(history))
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
-
-
 def _figures() -> Any:
     try:
         from iscm_ros.tools import ride_figures
@@ -173,13 +158,13 @@ def run(args: argparse.Namespace) -> int:
         raise ToolFailure(str(error)) from None
     summary = build_summary(model, history)
     if args.csv:
-        write_output(lambda: write_csv_atomic(args.csv, history), args.csv)
+        write_output(lambda path: write_csv_rows(path, CSV_HEADER, list(history)), args.csv)
     if args.plot:
         figures = _figures()
-        write_output(lambda: figures.plot_history(args.plot, history, model), args.plot)
+        write_output(lambda path: figures.plot_history(path, history, model), args.plot)
     if args.frequency_response:
         figures = _figures()
-        write_output(lambda: figures.plot_frequency_response(args.frequency_response, model),
+        write_output(lambda path: figures.plot_frequency_response(path, model),
                      args.frequency_response)
     print(json.dumps(summary, indent=2) if args.json else
           format_summary(summary, args.duration, args.rate))
