@@ -76,6 +76,7 @@ setup(
             'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
             'iscm-replay = iscm_ros.tools.replay:main',
             'iscm-ride = iscm_ros.tools.ride:main',
+            'iscm-skyhook = iscm_ros.tools.skyhook:main',
         ],
     },
 )

@@ -58,6 +58,11 @@ MACPHERSON_FLOAT_TOPICS = (
 #: Its default JointState names: lower arm (revolute at lower_arm_inboard), strut top
 #: (revolute at strut_top), strut (prismatic, strut_top -> strut_bottom).
 MACPHERSON_JOINT_NAMES = ('lower_arm_joint', 'strut_top_joint', 'strut_joint')
+#: drive.mode road: the ride plant's extra Float64 outputs and its two inputs (Float64).
+MACPHERSON_RIDE_TOPICS = ('body_heave', 'body_velocity', 'body_acceleration', 'tyre_force',
+                          'strut_force', 'road_height')
+STRUT_FORCE_COMMAND_TOPIC = 'strut_force_command'
+ROAD_HEIGHT_COMMAND_TOPIC = 'road_height_command'
 
 #: MechanismState fields of JointState position and velocity, in joint order.
 JOINT_POSITION_FIELDS = ('crank_angle', 'slider_angle', 'coupler_length')

@@ -220,6 +220,7 @@ class MacPhersonNode(ManagedNode, Node):
 
     def __init__(self, **kwargs: Any) -> None:
         self._last_sample: Optional[CornerSample] = None
+        self._road: Any = None  # drive.mode road: the plant (iscm_ros.node.ride_plant)
         self._validated: Optional[MacPhersonConfig] = None
         self._start_node(MACPHERSON_NODE_NAME, SPECS, PARAMETERS, build_config,
                          unknown_parameter_warnings, **kwargs)
@@ -236,17 +237,23 @@ class MacPhersonNode(ManagedNode, Node):
         self._publishers_before_outputs = set(self.publishers)
         self._config = config
         # The shaker's phase 2 pi f t as a crank angle: anchored, never integrated.  The
-        # joint_state drive has no timeline.
-        self._timeline = None if config.joint_drive.mode == 'joint_state' else CrankTimeline(
+        # joint_state and road drives have no timeline.
+        self._timeline = None if config.joint_drive.mode != 'clock' else CrankTimeline(
             0.0, TWO_PI * config.drive.frequency, 0.0)
         self._ticks = None if self._timeline is None else TickClock(self._timeline,
                                                                     self._use_sim_time)
         self._design_camber = config.corner.state(0.0).camber_angle
         self._last_sample = None
         self._ticks_to_markers = 1
+        fields, topics, orders = CornerSample._fields, MACPHERSON_FLOAT_TOPICS, FLOAT_TOPIC_ORDERS
+        if config.road is not None:
+            from iscm_ros.node import ride_plant  # it imports this module
+            self._road = ride_plant.RoadDrive(self, config)
+            fields, topics = ride_plant.RoadSample._fields, ride_plant.ROAD_FLOAT_TOPICS
+            orders = ride_plant.ROAD_TOPIC_ORDERS
         self._state_publisher = self._create_state_publisher(
-            CornerSample._fields, config.joint_names, JOINT_POSITION_FIELDS,
-            JOINT_VELOCITY_FIELDS, MACPHERSON_FLOAT_TOPICS, FLOAT_TOPIC_ORDERS)
+            fields, config.joint_names, JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS, topics,
+            orders)
         self._markers = MacPhersonMarkers(config.corner, config.frame_id)
         self._marker_publisher = self._create_marker_publisher()
         self.get_logger().info(self._describe())
@@ -255,6 +262,10 @@ class MacPhersonNode(ManagedNode, Node):
         """Start publishing: the tick timer, or (joint_state) the drive subscription."""
         config = self._config
         follow = config.joint_drive
+        if follow.mode == 'road':
+            self._road.start_inputs()
+            self._start_timer(1.0 / config.publish_rate, self._road_tick)
+            return
         if follow.mode != 'joint_state':
             self._start_timer(1.0 / config.publish_rate, self._tick)
             return
@@ -271,13 +282,27 @@ class MacPhersonNode(ManagedNode, Node):
         if self._ticks is not None:
             # Carry the state of the last sample to now: no jump over the pause.
             self._ticks.resume(self.get_clock().now().nanoseconds)
+        if self._road is not None:
+            self._road.resume()
         self._rate_monitor.reset()
         self._start_ticks()
+
+    def _stop_ticks(self) -> None:
+        ManagedNode._stop_ticks(self)
+        if self._road is not None:
+            self._road.destroy()
 
     def _describe(self) -> str:
         config = self._config
         corner, drive, follow = config.corner, config.drive, config.joint_drive
-        if follow.mode == 'joint_state':
+        if follow.mode == 'road':
+            road = config.road
+            motion = (f'drive road: quarter car on road.profile '
+                      f"{'topic' if road.topic_road else road.ride.road.profile}, ride.step "
+                      f'{road.step} s, strut_force_command held {road.command_timeout} s, '
+                      f'clamped to +-{road.max_force} N, semi_active {road.semi_active}; '
+                      f'publish_rate={config.publish_rate} Hz')
+        elif follow.mode == 'joint_state':
             motion = (f'drive joint_state: {follow.joint} ({follow.role}) on '
                       f'drive_joint_states, timeout {follow.timeout} s, cutoff '
                       f'{follow.cutoff_frequency} Hz, max_rate {follow.max_rate} /s')
@@ -303,6 +328,11 @@ class MacPhersonNode(ManagedNode, Node):
         if not parameters:
             return SetParametersResult(successful=True)
         self._validated = None
+        if self._config is not None and self._config.road is not None:
+            from iscm_ros.parameters.ride_node import road_runtime_refusal
+            reason = road_runtime_refusal({p.name: p.value for p in parameters})
+            if reason is not None:
+                return SetParametersResult(successful=False, reason=reason)
         values = self._values_in_force()
         values.update({parameter.name: parameter.value for parameter in parameters})
         try:
@@ -345,6 +375,8 @@ class MacPhersonNode(ManagedNode, Node):
                 now_ns = self._ticks.last_ns
             self._timeline.reanchor(now_ns, now_ns,
                                     velocity=TWO_PI * self._config.drive.frequency)
+        if self._road is not None and self._config.road is not None:
+            self._road.reconfigure(self._config, changed)
         if self._config.publish_rate != old.publish_rate and self._timer is not None:
             self._stop_ticks()
             self._start_ticks()
@@ -383,6 +415,25 @@ class MacPhersonNode(ManagedNode, Node):
         self._state_publisher.publish(now_ns, sample)
         self._rate_monitor.tick(now_ns)
         self._publish_markers(now_ns, sample)
+
+    def _road_tick(self) -> None:
+        """drive.mode road: step the plant to now, publish its state at its grid time."""
+        from iscm_ros.node.ride_plant import road_sample
+        now_ns = self.get_clock().handle.get_now().nanoseconds
+        stamp_ns = self._road.advance(now_ns)
+        if stamp_ns is None:
+            return
+        sample = road_sample(self._config.corner, self._design_camber, self._road.plant.output())
+        if not all(math.isfinite(value) for value in sample):
+            self.guarded_samples += 1
+            self._rate_monitor.guard(now_ns)
+            self.get_logger().warning(f'guarded an invalid sample ({self.guarded_samples} so '
+                                      f'far): {sample}', throttle_duration_sec=5.0)
+            return
+        self._last_sample = sample
+        self._state_publisher.publish(stamp_ns, sample)
+        self._rate_monitor.tick(now_ns)
+        self._publish_markers(stamp_ns, sample)
 
     def _follow(self, result: CornerDriveResult, receipt_ns: int) -> None:
         """Publish one accepted drive sample, stamped with its own stamp."""
@@ -425,6 +476,9 @@ class MacPhersonNode(ManagedNode, Node):
             status = build_corner_status(name, self.get_fully_qualified_name(), self._config,
                                          stats, self.guarded_samples, self._last_sample,
                                          lifecycle_state=state, drive=drive)
+            if self._road is not None:
+                from iscm_ros.node.ride_plant import road_status
+                road_status(status, self._road, now_ns)
         else:
             status = idle_status(name, self.get_fully_qualified_name(), state, self._refusal)
         self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))

@@ -35,6 +35,7 @@ from iscm_ros.interface import MACPHERSON_JOINT_NAMES
 from iscm_ros.parameters import iscm_node
 from iscm_ros.parameters import spec as machinery
 from iscm_ros.parameters.drive import corner_joint_role, drive_parameters
+from iscm_ros.parameters.ride_node import build_road_mode, RIDE_NODE_PARAMETERS, RoadMode
 from iscm_ros.parameters.spec import ConfigError, not_blank, ParameterSpec, refusal
 from iscm_ros.suspension.corner import MacPhersonCorner
 from iscm_ros.suspension.hardpoints import HARDPOINT_NAMES, MAX_COORDINATE, SuspensionError
@@ -55,8 +56,8 @@ HARDPOINT_RULE = ('[y, z] at design, ISO 8855 front view (y left, z up, origin o
                   'under the centreline); all on the side of contact_patch')
 SHAKER_RULE = ('shaker rig, wheel_travel = offset + amplitude sin(2 pi frequency t), inside '
                '[-travel.rebound, travel.bump]')
-#: macpherson_node's drives: the shaker rig (default) and a followed joint.
-DRIVE_MODES = ('clock', 'joint_state')
+#: macpherson_node's drives: the shaker rig (default), a followed joint, the ride plant.
+DRIVE_MODES = ('clock', 'joint_state', 'road')
 JOINT_RULE = ('the lower-arm joint (forward solve, a ride-height sensor) or the strut joint '
               '(inverse solve, a damper potentiometer) of joint_names')
 MAX_RATE_RULE = 'rad/s for the lower arm, m/s for the strut'
@@ -101,7 +102,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = tuple(
     iscm_node.SPECS['marker_rate'],
     iscm_node.SPECS['executor'],
     iscm_node.SPECS['managed'],
-)
+) + RIDE_NODE_PARAMETERS
 
 SPECS: dict[str, ParameterSpec] = machinery.index(PARAMETERS)
 #: drive.* parameters the joint_state drive takes at runtime (CornerDrive.set_limits).
@@ -136,6 +137,8 @@ class MacPhersonConfig:
     marker_rate: float
     executor: str
     managed: bool
+    road: Optional[RoadMode] = None
+    """drive.mode road: the quarter car and its inputs (:mod:`.ride_node`); else None."""
 
     @property
     def marker_divider(self) -> int:
@@ -175,7 +178,8 @@ def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
                                *(merged[name] for name in DRIVE_LIMIT_PARAMETERS)),
         publish_rate=merged['publish_rate'], joint_names=joint_names,
         frame_id=merged['frame_id'], marker_rate=merged['marker_rate'],
-        executor=merged['executor'], managed=merged['managed'])
+        executor=merged['executor'], managed=merged['managed'],
+        road=build_road_mode(merged, merged['publish_rate']) if mode == 'road' else None)
 
 
 def unknown_parameter_warnings(names: Iterable[Any]) -> list[str]:
