@@ -56,7 +56,8 @@ RoadSample = NamedTuple('RoadSample', [(field, float) for field in
                                        CornerSample._fields + MACPHERSON_RIDE_TOPICS])
 ROAD_FLOAT_TOPICS = MACPHERSON_FLOAT_TOPICS + MACPHERSON_RIDE_TOPICS
 #: Derivative order of each Float64 topic (publish_known; the road always knows all).
-ROAD_TOPIC_ORDERS = dict(FLOAT_TOPIC_ORDERS, body_velocity=1, body_acceleration=2)
+ROAD_TOPIC_ORDERS = dict(FLOAT_TOPIC_ORDERS, **{topic: 0 for topic in MACPHERSON_RIDE_TOPICS})
+ROAD_TOPIC_ORDERS.update(body_velocity=1, body_acceleration=2)
 
 
 def road_sample(corner: Any, design_camber: float, out: PlantOutput) -> RoadSample:

@@ -1,0 +1,303 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+macpherson_node's ``drive.mode: road`` over real DDS, the node in its own process.
+
+The plant is started managed and activated once the test's subscriptions are matched,
+so its first sample (plant time 0, at rest) is received: sample k is stamped k ride.step
+after it.  Without a command it reproduces the library's converged history (bump with
+lift-off and landing); a constant command moves the rest to the library's equilibrium
+and is dropped after ride.command_timeout; clamping, semi-active and refusals; the
+skyhook loop (iscm-skyhook, a third process) lowers the body acceleration RMS.
+"""
+
+import math
+import os
+import shutil
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from iscm_ros.interface import MACPHERSON_RIDE_TOPICS
+from iscm_ros.parameters import load_parameter_file
+from iscm_ros.ride import (build_ride_parameters, build_road, QuarterCar, RideIntegrator,
+                           simulate, static_equilibrium)
+from iscm_ros.suspension import build_corner_config
+from lifecycle_client import change_state
+from lifecycle_msgs.msg import Transition
+from macpherson_harness import corner_node
+import numpy as np
+import pytest
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_harness import (Listener, NodeProcess, REPO, run_node_to_exit, set_parameters,
+                         stamp_ns)
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+QUARTER_CAR = os.path.join(REPO, 'config', 'quarter_car.yaml')
+NODE = '/macpherson_node'
+STEP = 0.001
+STEP_NS = 1_000_000
+#: Four steps a sample: what a loaded 2-core test machine keeps up with.
+PUBLISH_RATE = 250.0
+TIGHT = {'rtol': 1e-10, 'atol': [1e-12] * 4}
+STATUS_NAME = 'macpherson_node: corner kinematics'
+#: A bump at 20 m/s that throws the wheel off the road (lift-off, landing).
+BUMP = {'road.profile': 'bump', 'road.height': 0.05, 'road.length': 0.5,
+        'road.speed': 20.0, 'road.start': 0.3}
+#: A softer passive damper: where a skyhook pays off.
+SOFT = {'damper.bump': 500.0, 'damper.rebound': 1000.0}
+ISO = {'road.profile': 'iso8608', 'road.iso_class': 'C', 'road.speed': 20.0, 'road.seed': 1}
+
+
+def road_node(domain, managed=True, **parameters):
+    parameters = {'drive.mode': 'road', 'publish_rate': PUBLISH_RATE, 'marker_rate': 0.0,
+                  'managed': managed, **parameters}
+    return corner_node(domain, params_file=QUARTER_CAR, parameters=parameters)
+
+
+def model_of(**parameters):
+    values = load_parameter_file(QUARTER_CAR, node_name='macpherson_node')
+    values.update(parameters)
+    ride = build_ride_parameters(values)
+    return QuarterCar(build_corner_config(values).corner, ride.quarter_car), ride
+
+
+def subscribe(listener):
+    listener.subscribe('/joint_states', JointState)
+    for topic in MACPHERSON_RIDE_TOPICS + ('strut_velocity', 'strut_length'):
+        listener.subscribe(f'/{topic}', Float64)
+    listener.subscribe('/diagnostics', DiagnosticArray)
+
+
+def activate(listener):
+    """Configure, wait for the state topics to match, activate (plant time 0 from now)."""
+    assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
+    assert listener.wait_for(lambda: all(
+        listener.node.count_publishers(f'/{topic}') >= 1
+        for topic in ('joint_states',) + MACPHERSON_RIDE_TOPICS))
+    time.sleep(1.0)  # discovery: both sides matched
+    assert change_state(listener, NODE, Transition.TRANSITION_ACTIVATE)
+
+
+def floats(listener, topic):
+    return np.array([m.data for m in listener.received(f'/{topic}')])
+
+
+def status_values(listener):
+    """The last road-mode status: (level, message, values)."""
+    for array in reversed(listener.received('/diagnostics')):
+        for status in array.status:
+            values = {v.key: v.value for v in status.values}
+            if status.name == STATUS_NAME and 'ride time [s]' in values:
+                return status.level, status.message, values
+    return None
+
+
+def wait_status(listener, condition, timeout=10.0):
+    listener.clear()
+    assert listener.wait_for(lambda: (s := status_values(listener)) is not None
+                             and condition(*s), timeout), status_values(listener)
+    return status_values(listener)
+
+
+def grid_indices(messages):
+    stamps = np.array([stamp_ns(m) for m in messages])
+    offsets = stamps - stamps[0]
+    assert np.all(offsets % STEP_NS == 0)
+    return offsets // STEP_NS
+
+
+def test_no_command_reproduces_the_library_history_with_lift_off(domain):
+    model, ride = model_of(**BUMP)
+    road = build_road(ride.road)
+    with Listener(domain) as listener, road_node(domain, **BUMP) as node:
+        subscribe(listener)
+        activate(listener)
+        assert listener.wait_for(lambda: len(listener.received('/joint_states')) > 0 and (
+            (stamp_ns(listener.received('/joint_states')[-1])
+             - stamp_ns(listener.received('/joint_states')[0])) * 1e-9 > 1.2), 30.0)
+        time.sleep(0.2)
+        messages = listener.received('/joint_states')
+        heave, tyre = floats(listener, 'body_heave'), floats(listener, 'tyre_force')
+        assert node.stop()[0] == 0
+    history = simulate(model, road, 1.3, 1.0 / STEP, integrator=RideIntegrator(model, **TIGHT))
+    indices = grid_indices(messages)
+    indices, messages = indices[indices < history.time.size], [
+        m for m, k in zip(messages, indices) if k < history.time.size]
+    rest = static_equilibrium(model)
+    # The first received sample is plant time 0: the car at rest on the road.
+    assert messages[0].position[2] == pytest.approx(rest.strut_length, abs=1e-12)
+    strut = np.array([m.position[2] for m in messages])
+    assert len(messages) > 250
+    assert np.max(np.abs(strut - history.strut_length[indices])) < 1e-6
+    # The Float64 topics are the same ticks, in order, all received (reliable, from k = 0).
+    count = min(len(heave), len(tyre), len(indices))
+    assert count > 250
+    assert np.max(np.abs(heave[:count] - history.body_heave[indices[:count]])) < 1e-6
+    assert np.max(np.abs(tyre[:count] - history.tyre_force[indices[:count]])) < \
+        1e-6 * model.parameters.tyre_rate
+    assert np.min(history.tyre_force) == 0.0 and np.min(tyre) == 0.0  # off the road
+    assert np.all(np.isfinite(heave)) and np.all(np.isfinite(tyre))
+
+
+def command_publisher(listener, topic='/strut_force_command'):
+    publisher = listener.node.create_publisher(
+        Float64, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    assert listener.wait_for(lambda: publisher.get_subscription_count() > 0)
+    return publisher
+
+
+def send_for(publisher, value, seconds, period=0.01):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        publisher.publish(Float64(data=value))
+        time.sleep(period)
+
+
+def test_a_constant_command_moves_the_rest_then_times_out(domain):
+    heavy = {'damper.bump': 8000.0, 'damper.rebound': 8000.0}
+    model, _ = model_of(**heavy)
+    force = 1500.0
+    passive, pushed = static_equilibrium(model), static_equilibrium(model, 0.0, force)
+    with Listener(domain) as listener, road_node(domain, managed=False, **heavy) as node:
+        subscribe(listener)
+        publisher = command_publisher(listener)
+        send_for(publisher, force, 5.0)
+        listener.clear()
+        send_for(publisher, force, 0.5)
+        heave = floats(listener, 'body_heave')
+        level, message, values = status_values(listener) or wait_status(
+            listener, lambda *s: True)
+        # Stop sending: after ride.command_timeout (0.1 s) the force drops to 0 (WARN).
+        level, message, values = wait_status(
+            listener, lambda level, message, values: level == DiagnosticStatus.WARN)
+        assert 'strut_force_command timed out' in message and 'ride.command_timeout' in message
+        assert float(values['applied strut force [N]']) == 0.0
+        time.sleep(5.0)
+        listener.clear()
+        time.sleep(0.3)
+        after = floats(listener, 'body_heave')
+        assert node.stop()[0] == 0
+    assert pushed.body_heave - passive.body_heave > 5e-3
+    assert np.max(np.abs(heave - pushed.body_heave)) < 2e-5
+    assert np.max(np.abs(after - passive.body_heave)) < 2e-5
+    assert int(values['strut_force_command accepted']) > 400
+
+
+def test_clamping_semi_active_and_refusals(domain):
+    with Listener(domain) as listener, road_node(
+            domain, managed=False, **{'ride.max_force': 1000.0}) as node:
+        subscribe(listener)
+        publisher = command_publisher(listener)
+        send_for(publisher, 5000.0, 0.5)
+        _, _, values = wait_status(listener, lambda *s: True)
+        assert float(values['applied strut force [N]']) == 1000.0
+        assert int(values['strut_force_command clamped']) >= 10
+        # Non-finite commands: refused, counted, the last good one stays (and ages out).
+        for value in (math.nan, math.inf, -math.inf) * 10:
+            publisher.publish(Float64(data=value))
+            time.sleep(0.005)
+        _, _, values = wait_status(listener, lambda l, m, v: int(
+            v['strut_force_command refused']) == 30)
+        assert float(values['strut_force_command [N]']) == 1000.0
+        assert float(values['applied strut force [N]']) == 0.0  # timed out meanwhile
+        # Semi-active: a constant push is applied only while the strut shortens.
+        assert not set_parameters(listener, NODE, {'road.profile': 'sine'})[0].successful
+        assert set_parameters(listener, NODE, {'ride.semi_active': True})[0].successful
+        listener.clear()
+        send_for(publisher, 1000.0, 1.0)
+        _, _, values = wait_status(listener, lambda *s: True)
+        assert float(values['applied strut force [N]']) in (0.0, 1000.0)
+        heave = floats(listener, 'body_heave')
+        assert node.stop()[0] == 0
+    # On a flat road at rest the strut does not move: a damper gives nothing, nothing moves.
+    model, _ = model_of()
+    assert np.max(np.abs(heave - static_equilibrium(model).body_heave)) < 1e-3
+
+
+def test_runtime_changes_and_read_only_parameters(domain):
+    with Listener(domain) as listener, road_node(domain, managed=False, **ISO) as node:
+        subscribe(listener)
+        assert listener.wait_for_messages('/body_heave', 200)
+        results = set_parameters(listener, NODE, {'quarter_car.sprung_mass': 300.0})
+        assert not results[0].successful
+        assert results[0].reason.startswith('quarter_car.sprung_mass = 300.0: read-only in '
+                                            'drive.mode road')
+        assert not set_parameters(listener, NODE, {'hardpoints.strut_top': [0.53, 0.83]})[
+            0].successful
+        listener.clear()
+        time.sleep(0.3)
+        assert set_parameters(listener, NODE, {'damper.bump': 500.0, 'spring.rate': 25000.0,
+                                               'road.speed': 15.0})[0].successful
+        time.sleep(0.3)
+        heave = floats(listener, 'body_heave')
+        assert node.stop()[0] == 0
+    # No jump in the state at the change: consecutive heaves stay within a step's motion.
+    assert np.max(np.abs(np.diff(heave))) < 1e-3
+
+
+@pytest.mark.parametrize('parameters, fragment', [
+    ({'ride.step': 0.02}, 'ride.step = 0.02 s: must be <= 1 / publish_rate'),
+    ({'road.profile': 'cobbles'}, "road.profile = 'cobbles': must be one of"),
+    ({'ride.max_force': -1.0}, 'ride.max_force = -1.0'),
+    ({'spring.rate': 0.0}, 'spring.rate = 0.0 N/m: must be > 0.0'),
+])
+def test_bad_road_parameters_end_the_start_with_one_line(domain, parameters, fragment):
+    result = run_node_to_exit(
+        domain, params_file=QUARTER_CAR, executable=corner_node(domain).args[:1],
+        parameters={'drive.mode': 'road', 'publish_rate': 100.0, **parameters})
+    assert result.returncode == 1
+    lines = [line for line in result.stderr.splitlines() + result.stdout.splitlines()
+             if fragment in line]
+    assert len(lines) == 1, result.stderr + result.stdout
+
+
+def skyhook_executable():
+    found = shutil.which('iscm-skyhook') or shutil.which(
+        'iscm-skyhook', path=os.path.dirname(sys.executable))
+    assert found, 'iscm-skyhook is not installed'
+    return [found]
+
+
+def body_acceleration_rms(domain, gain):
+    """Run the soft-damped plant on the ISO road for 5 s of plant time; RMS from t = 1 s."""
+    with Listener(domain) as listener, road_node(domain, **SOFT, **ISO) as node:
+        subscribe(listener)
+        controller = None
+        if gain:
+            controller = NodeProcess(domain, params_file=None, executable=skyhook_executable(),
+                                     parameters={'gain': gain}).__enter__()
+            assert listener.wait_for(
+                lambda: listener.node.count_publishers('/strut_force_command') >= 1)
+        activate(listener)
+        assert listener.wait_for(lambda: len(listener.received('/body_acceleration')) >= 5000,
+                                 60.0)
+        acceleration = floats(listener, 'body_acceleration')[1000:5000]
+        _, _, values = status_values(listener) or wait_status(listener, lambda *s: True)
+        if controller is not None:
+            assert controller.stop()[0] == 0
+        assert node.stop()[0] == 0
+    return float(np.sqrt(np.mean(acceleration ** 2))), values
+
+
+def test_the_skyhook_loop_lowers_body_acceleration(domain):
+    passive, _ = body_acceleration_rms(domain, 0.0)
+    skyhook, values = body_acceleration_rms(domain, 4000.0)
+    assert int(values['strut_force_command accepted']) > 1000  # a loop, closed over DDS
+    # Library prediction for this road and window (1 step of delay): 1.10 -> 0.89 m/s^2.
+    assert skyhook < 0.9 * passive, (passive, skyhook)
