@@ -169,6 +169,19 @@ def send_for(publisher, value, seconds, period=0.01):
         time.sleep(period)
 
 
+def send_until(listener, publisher, value, condition, timeout=10.0):
+    """Send ``value`` at 100 Hz until a road status meets ``condition``; return it."""
+    listener.clear()
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        publisher.publish(Float64(data=value))
+        status = status_values(listener)
+        if status is not None and condition(*status):
+            return status
+        time.sleep(0.01)
+    raise AssertionError(f'no status met the condition: {status_values(listener)}')
+
+
 def test_a_constant_command_moves_the_rest_then_times_out(domain):
     heavy = {'damper.bump': 8000.0, 'damper.rebound': 8000.0}
     model, _ = model_of(**heavy)
@@ -199,41 +212,51 @@ def test_a_constant_command_moves_the_rest_then_times_out(domain):
     assert int(values['strut_force_command accepted']) > 400
 
 
-def test_clamping_semi_active_and_refusals(domain):
+def test_semi_active_clamping_and_refusals(domain):
+    model, _ = model_of()
+    rest = static_equilibrium(model)
     with Listener(domain) as listener, road_node(
-            domain, managed=False, **{'ride.max_force': 1000.0}) as node:
+            domain, managed=False, **{'ride.max_force': 1000.0, 'ride.semi_active': True}) \
+            as node:
         subscribe(listener)
         publisher = command_publisher(listener)
-        send_for(publisher, 5000.0, 0.5)
-        _, _, values = wait_status(listener, lambda *s: True)
+        # Semi-active at rest on a flat road: the strut does not move, so a damper gives
+        # nothing: a push is not applied and nothing moves.
+        _, _, values = send_until(listener, publisher, 800.0, lambda l, m, v: int(
+            v['strut_force_command accepted']) >= 50)
+        assert float(values['strut_force_command [N]']) == 800.0
+        assert float(values['applied strut force [N]']) == 0.0
+        heave = floats(listener, 'body_heave')
+        assert len(heave) > 50 and np.max(np.abs(heave - rest.body_heave)) < 1e-12
+        assert set_parameters(listener, NODE, {'ride.semi_active': False})[0].successful
+        # Clamped to ride.max_force, counted.
+        _, _, values = send_until(listener, publisher, 5000.0, lambda l, m, v: int(
+            v['strut_force_command clamped']) >= 10)
         assert float(values['applied strut force [N]']) == 1000.0
-        assert int(values['strut_force_command clamped']) >= 10
-        # Non-finite commands: refused, counted, the last good one stays (and ages out).
+        assert float(values['strut_force_command [N]']) == 1000.0
+        # Non-finite commands: refused, counted, nothing of them applied (the last good
+        # command stays, with its age, and times out).
         for value in (math.nan, math.inf, -math.inf) * 10:
             publisher.publish(Float64(data=value))
             time.sleep(0.005)
+        # (Depth 1, best effort: a burst may lose some before they reach the node.)
         _, _, values = wait_status(listener, lambda l, m, v: int(
-            v['strut_force_command refused']) == 30)
+            v['strut_force_command refused']) >= 20)
+        assert int(values['strut_force_command refused']) <= 30
         assert float(values['strut_force_command [N]']) == 1000.0
-        assert float(values['applied strut force [N]']) == 0.0  # timed out meanwhile
-        # Semi-active: a constant push is applied only while the strut shortens.
-        assert not set_parameters(listener, NODE, {'road.profile': 'sine'})[0].successful
-        assert set_parameters(listener, NODE, {'ride.semi_active': True})[0].successful
+        assert float(values['applied strut force [N]']) == 0.0
         listener.clear()
-        send_for(publisher, 1000.0, 1.0)
-        _, _, values = wait_status(listener, lambda *s: True)
-        assert float(values['applied strut force [N]']) in (0.0, 1000.0)
-        heave = floats(listener, 'body_heave')
+        time.sleep(0.3)
+        assert np.all(np.isfinite(floats(listener, 'strut_force')))
+        assert not set_parameters(listener, NODE, {'road.profile': 'sine'})[0].successful
         assert node.stop()[0] == 0
-    # On a flat road at rest the strut does not move: a damper gives nothing, nothing moves.
-    model, _ = model_of()
-    assert np.max(np.abs(heave - static_equilibrium(model).body_heave)) < 1e-3
 
 
 def test_runtime_changes_and_read_only_parameters(domain):
-    with Listener(domain) as listener, road_node(domain, managed=False, **ISO) as node:
+    sine = {'road.profile': 'sine', 'road.amplitude': 0.01, 'road.frequency': 2.0}
+    with Listener(domain) as listener, road_node(domain, managed=False, **sine) as node:
         subscribe(listener)
-        assert listener.wait_for_messages('/body_heave', 200)
+        assert listener.wait_for_messages('/joint_states', 200)
         results = set_parameters(listener, NODE, {'quarter_car.sprung_mass': 300.0})
         assert not results[0].successful
         assert results[0].reason.startswith('quarter_car.sprung_mass = 300.0: read-only in '
@@ -242,13 +265,34 @@ def test_runtime_changes_and_read_only_parameters(domain):
             0].successful
         listener.clear()
         time.sleep(0.3)
-        assert set_parameters(listener, NODE, {'damper.bump': 500.0, 'spring.rate': 25000.0,
-                                               'road.speed': 15.0})[0].successful
-        time.sleep(0.3)
-        heave = floats(listener, 'body_heave')
+        before_ns = time.time_ns()  # the node stamps on the same (system) clock
+        for result in set_parameters(listener, NODE, {'damper.bump': 500.0,
+                                                      'spring.rate': 25000.0}):
+            assert result.successful, result.reason
+        after_ns = time.time_ns()
+        time.sleep(0.5)
+        messages = listener.received('/joint_states')
+        # The road's amplitude: it applies from the next step (the road height jumps).
+        assert set_parameters(listener, NODE, {'road.amplitude': 0.03})[0].successful
+        changed_ns = time.time_ns()
+        time.sleep(1.5)
+        wider = [m for m in listener.received('/joint_states')
+                 if stamp_ns(m) > changed_ns + 500_000_000]
         assert node.stop()[0] == 0
-    # No jump in the state at the change: consecutive heaves stay within a step's motion.
-    assert np.max(np.abs(np.diff(heave))) < 1e-3
+    stamps = np.array([stamp_ns(m) for m in messages])
+    assert stamps[0] < before_ns and stamps[-1] > after_ns
+    # No jump: between any two samples the strut moved as its velocities say (trapezoid,
+    # error below 5 m/s^2 dt^2; a jump of the state is centimetres).
+    for earlier, later in zip(messages, messages[1:]):
+        dt = (stamp_ns(later) - stamp_ns(earlier)) * 1e-9
+        travel = later.position[2] - earlier.position[2]
+        mean = 0.5 * (later.velocity[2] + earlier.velocity[2])
+        assert abs(travel - mean * dt) < 5.0 * dt * dt + 1e-9, (dt, travel, mean)
+    # And the new road applies: the strut swings wider.
+    swing = [m.position[2] for m in wider]
+    early = [m.position[2] for m in messages]
+    assert len(swing) > 50
+    assert max(swing) - min(swing) > 1.5 * (max(early) - min(early))
 
 
 @pytest.mark.parametrize('parameters, fragment', [
