@@ -85,7 +85,7 @@ def subscribe(listener):
 
 
 def activate(listener):
-    """Configure, wait for the state topics to match, activate (plant time 0 from now)."""
+    """Bring the node up: configure, wait for its topics to match, then go active."""
     assert change_state(listener, NODE, Transition.TRANSITION_CONFIGURE)
     assert listener.wait_for(lambda: all(
         listener.node.count_publishers(f'/{topic}') >= 1
@@ -99,7 +99,7 @@ def floats(listener, topic):
 
 
 def status_values(listener):
-    """The last road-mode status: (level, message, values)."""
+    """Return the last road-mode status as (level, message, values)."""
     for array in reversed(listener.received('/diagnostics')):
         for status in array.status:
             values = {v.key: v.value for v in status.values}
@@ -222,7 +222,7 @@ def test_semi_active_clamping_and_refusals(domain):
         publisher = command_publisher(listener)
         # Semi-active at rest on a flat road: the strut does not move, so a damper gives
         # nothing: a push is not applied and nothing moves.
-        _, _, values = send_until(listener, publisher, 800.0, lambda l, m, v: int(
+        _, _, values = send_until(listener, publisher, 800.0, lambda level, message, v: int(
             v['strut_force_command accepted']) >= 50)
         assert float(values['strut_force_command [N]']) == 800.0
         assert float(values['applied strut force [N]']) == 0.0
@@ -230,7 +230,7 @@ def test_semi_active_clamping_and_refusals(domain):
         assert len(heave) > 50 and np.max(np.abs(heave - rest.body_heave)) < 1e-12
         assert set_parameters(listener, NODE, {'ride.semi_active': False})[0].successful
         # Clamped to ride.max_force, counted.
-        _, _, values = send_until(listener, publisher, 5000.0, lambda l, m, v: int(
+        _, _, values = send_until(listener, publisher, 5000.0, lambda level, message, v: int(
             v['strut_force_command clamped']) >= 10)
         assert float(values['applied strut force [N]']) == 1000.0
         assert float(values['strut_force_command [N]']) == 1000.0
@@ -240,7 +240,7 @@ def test_semi_active_clamping_and_refusals(domain):
             publisher.publish(Float64(data=value))
             time.sleep(0.005)
         # (Depth 1, best effort: a burst may lose some before they reach the node.)
-        _, _, values = wait_status(listener, lambda l, m, v: int(
+        _, _, values = wait_status(listener, lambda level, message, v: int(
             v['strut_force_command refused']) >= 20)
         assert int(values['strut_force_command refused']) <= 30
         assert float(values['strut_force_command [N]']) == 1000.0
