@@ -44,7 +44,7 @@ from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_RIDE_TOPICS,
                                 ROAD_HEIGHT_COMMAND_TOPIC, STRUT_FORCE_COMMAND_TOPIC)
 from iscm_ros.node.drive_input import DRIVE_QOS, QOS_OVERRIDES, qos_overrides_checked
 from iscm_ros.node.macpherson_node import corner_sample, CornerSample, FLOAT_TOPIC_ORDERS
-from iscm_ros.ride import build_road, QuarterCar
+from iscm_ros.ride import QuarterCar
 from iscm_ros.ride.plant import PlantOutput, RidePlant
 from rclpy.node import Node
 from std_msgs.msg import Float64
@@ -81,7 +81,7 @@ class RoadDrive:
         self.command = StrutForceCommand(road.command_timeout, road.max_force,
                                          road.semi_active)
         model = QuarterCar(config.corner, road.ride.quarter_car)
-        self.plant = RidePlant(model, self.road_input or build_road(road.ride.road), road.step)
+        self.plant = RidePlant(model, self.road_input or road.road, road.step)
         self.config = config
         self.start_ns: Optional[int] = None
         self.last_now_ns: Optional[int] = None
@@ -133,7 +133,7 @@ class RoadDrive:
         if road.ride.quarter_car != old.ride.quarter_car:
             self.plant.set_model(QuarterCar(config.corner, road.ride.quarter_car))
         if road.ride.road != old.ride.road and self.road_input is None:
-            self.plant.set_road(build_road(road.ride.road))
+            self.plant.set_road(road.road)
         self.command.set_limits(road.command_timeout, road.max_force, road.semi_active)
         self.config = config
 
@@ -173,9 +173,8 @@ class RoadDrive:
         steady_ns = time.monotonic_ns()
 
         def force(state: Any) -> float:
-            terms = plant.model.terms(state.arm_angle)
             return command.force(start_ns + round(state.time * 1e9),
-                                 terms.strut_rate * state.arm_rate, steady_ns)
+                                 plant.strut_velocity(state), steady_ns)
 
         if plant.advance_to(elapsed, force) == 0:
             return None

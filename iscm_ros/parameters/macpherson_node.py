@@ -179,7 +179,8 @@ def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
         publish_rate=merged['publish_rate'], joint_names=joint_names,
         frame_id=merged['frame_id'], marker_rate=merged['marker_rate'],
         executor=merged['executor'], managed=merged['managed'],
-        road=build_road_mode(merged, merged['publish_rate']) if mode == 'road' else None)
+        road=build_road_mode(merged, merged['publish_rate'], corner.corner)
+        if mode == 'road' else None)
 
 
 def unknown_parameter_warnings(names: Iterable[Any]) -> list[str]:

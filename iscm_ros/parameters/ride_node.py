@@ -43,7 +43,8 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Optional
 
 from iscm_ros.parameters.spec import ConfigError, ParameterSpec, refusal
-from iscm_ros.ride import build_ride_parameters, RIDE_PARAMETERS, RideError, RideParameters
+from iscm_ros.ride import (build_ride_parameters, build_road, QuarterCar, RIDE_PARAMETERS,
+                           RideError, RideParameters, Road, static_equilibrium)
 from iscm_ros.ride.params import ROAD_TYPES
 
 #: road.profile in road mode: the library's profiles and the topic.
@@ -52,7 +53,8 @@ MAX_STEP = 0.1
 MAX_COMMAND_TIMEOUT = 3600.0
 MAX_FORCE = 1.0e6
 #: Runtime changes refused in road mode (prefixes and names).
-ROAD_READ_ONLY = ('quarter_car.', 'hardpoints.', 'travel.', 'ride.step')
+ROAD_READ_ONLY = ('quarter_car.', 'hardpoints.', 'travel.', 'ride.step', 'road.profile',
+                  'road.file')
 
 
 def _ride_spec(name: str, default: Any, unit: str, rule: str, summary: str) -> ParameterSpec:
@@ -88,6 +90,8 @@ class RoadMode:
     """The validated road-mode parameters: the library's ride set and ``ride.*``."""
 
     ride: RideParameters
+    road: Optional[Road]
+    """The road of ``road.*`` (None with ``road.profile: topic``)."""
     topic_road: bool
     """road.profile topic: the height comes from road_height_command."""
     step: float
@@ -96,8 +100,13 @@ class RoadMode:
     semi_active: bool
 
 
-def build_road_mode(values: Mapping[str, Any], publish_rate: float) -> RoadMode:
-    """Validate the road-mode parameters of a checked set; one-line ConfigError if refused."""
+def build_road_mode(values: Mapping[str, Any], publish_rate: float, corner: Any) -> RoadMode:
+    """
+    Validate the road-mode parameters of a checked set; one-line ConfigError if refused.
+
+    Builds the road (a CSV road's file is read) and checks that the car has a static
+    equilibrium inside the travel range of ``corner`` on it at t = 0.
+    """
     ride_values = {name: values[name] for name in RIDE_NODE_NAMES
                    if not name.startswith('ride.')}
     if ride_values['spring.free_length'] == 0.0:
@@ -107,6 +116,9 @@ def build_road_mode(values: Mapping[str, Any], publish_rate: float) -> RoadMode:
         ride_values['road.profile'] = 'flat'
     try:
         ride = build_ride_parameters(ride_values)
+        road = None if topic_road else build_road(ride.road)
+        static_equilibrium(QuarterCar(corner, ride.quarter_car),
+                           0.0 if road is None else road.height(0.0))
     except RideError as error:
         raise ConfigError(str(error)) from None
     step = values['ride.step']
@@ -114,14 +126,14 @@ def build_road_mode(values: Mapping[str, Any], publish_rate: float) -> RoadMode:
         raise refusal('ride.step', step, f'must be <= 1 / publish_rate = '
                       f'{1.0 / publish_rate!r} s (one step at least per published sample)',
                       's')
-    return RoadMode(ride, topic_road, step, values['ride.command_timeout'],
+    return RoadMode(ride, road, topic_road, step, values['ride.command_timeout'],
                     values['ride.max_force'], values['ride.semi_active'])
 
 
 def road_runtime_refusal(names: Mapping[str, Any]) -> Optional[str]:
     """Return why a runtime change of ``names`` is refused in road mode; None if allowed."""
     for name, value in names.items():
-        if name.startswith(ROAD_READ_ONLY) or name == 'road.profile':
+        if name.startswith(ROAD_READ_ONLY):
             return str(refusal(name, value, 'read-only in drive.mode road (the plant is built '
                                             'at start-up); restart the node to change it'))
     return None

@@ -40,6 +40,7 @@ import math
 from typing import Any, Callable, NamedTuple, Optional
 
 from iscm_ros.ride.dynamics import QuarterCar
+from iscm_ros.ride.fast import FusedRhs
 from iscm_ros.ride.params import RideError
 from iscm_ros.ride.road import Road
 from iscm_ros.ride.simulate import CONTACT_SLACK, initial_state, RideIntegrator, RideState
@@ -87,6 +88,10 @@ class RidePlant:
             raise RideError(f'ride.step = {step!r} s: must be > 0.0')
         self.model, self.road, self.step = model, road, step
         self._integrator = _Integrator(model)
+        self._rhs = FusedRhs(model)
+        # The right-hand side at the current state under the last applied force (the
+        # output, and the next step's first stage when the force stays): (force, values).
+        self._at_state: Optional[tuple[float, tuple[float, ...]]] = None
         self.steps = 0
         self.state = initial_state(model, road, 0.0, force)
         self.applied_force = force
@@ -97,10 +102,17 @@ class RidePlant:
         """Use ``model`` from the next step on (same corner and masses); the state stays."""
         self.model = model
         self._integrator = _Integrator(model)
+        self._rhs = FusedRhs(model)
+        self._at_state = None
 
     def set_road(self, road: Road) -> None:
         """Use ``road`` from the next step on (the same plant time)."""
         self.road = road
+        self._at_state = None
+
+    def strut_velocity(self, state: RideState) -> float:
+        """Return dL/dt [m/s] of ``state`` (positive extending)."""
+        return self._rhs.strut_rate(state.arm_angle) * state.arm_rate
 
     def steps_due(self, time: float) -> int:
         """Return how many steps reach the last grid time at or before ``time`` [s]."""
@@ -130,34 +142,42 @@ class RidePlant:
 
     def output(self) -> PlantOutput:
         """Return the outputs at the current state (the force applied over the last step)."""
-        model, state, road = self.model, self.state, self.road
+        state, road, force = self.state, self.road, self.applied_force
         t = state.time
-        r, rr = road.height(t), road.rate(t)
-        terms = model.terms(state.arm_angle)
-        forces = model.forces(terms, state.body_heave, state.body_velocity, state.arm_rate,
-                              r, rr, self.applied_force)
-        acceleration, _ = model.accelerations(state.arm_angle, state.body_heave,
-                                              state.body_velocity, state.arm_rate, r, rr,
-                                              self.applied_force, None)
+        r = road.height(t)
+        cached = self._at_state
+        if cached is not None and cached[0] == force:
+            values = cached[1]
+        else:
+            values = self._rhs.evaluate(state.arm_angle, state.body_heave, state.body_velocity,
+                                        state.arm_rate, r, road.rate(t), force, None)
+        acceleration, _, tyre, unclipped, strut = values
+        # In the branch the state is in, the tyre force is the clipped one (>= 0 in contact,
+        # 0 off the road), as the library's outputs have it.
         return PlantOutput(t, state.body_heave, state.body_velocity, acceleration,
-                           state.arm_angle, state.arm_rate, r, forces.tyre, forces.strut,
-                           self.applied_force, state.contact)
+                           state.arm_angle, state.arm_rate, r, max(tyre, 0.0), strut, force,
+                           state.contact)
 
     # --- one step -------------------------------------------------------------------------
     def _step(self, state: RideState, end: float, force: float) -> RideState:
-        road = self.road
+        road, rhs = self.road, self._rhs
+        cached = self._at_state
+        self._at_state = None
         if any(state.time < b < end for b in road.breakpoints):
             return self._exact(state, end, force)
-        y = rk4(self.model, road, state, end - state.time, force)
+        first = cached[1][:2] if cached is not None and cached[0] == force else None
+        y = rk4(rhs, road, state, end - state.time, force, first)
         low, high = self.model.corner.lower_arm_angle_range
         if not (math.isfinite(y[0]) and low < y[1] < high):
             return self._exact(state, end, force)
-        model = self.model
-        tyre = model.forces(model.terms(y[1]), y[0], y[2], y[3], road.height(end),
-                            road.rate(end), force).tyre_unclipped
-        slack = CONTACT_SLACK * model.static_tyre_force
-        if (tyre < -slack) if state.contact else (tyre > slack):
+        values = rhs.evaluate(y[1], y[0], y[2], y[3], road.height(end), road.rate(end), force,
+                              state.contact)
+        unclipped = values[3]
+        slack = CONTACT_SLACK * self.model.static_tyre_force
+        if (unclipped < -slack) if state.contact else (unclipped > slack):
             return self._exact(state, end, force)
+        if not state.contact or unclipped >= 0.0:  # the branch's values are the outputs'
+            self._at_state = (force, values)
         return RideState(end, y[0], y[1], y[2], y[3], state.contact)
 
     def _exact(self, state: RideState, end: float, force: float) -> RideState:
@@ -177,18 +197,25 @@ class _Integrator(RideIntegrator):
         return result
 
 
-def rk4(model: QuarterCar, road: Road, state: RideState, dt: float,
-        force: float) -> tuple[float, float, float, float]:
-    """One RK4 step of ``dt`` [s] in ``state``'s contact branch; return (h, theta, h', theta')."""
-    accelerations, height, rate = model.accelerations, road.height, road.rate
+def rk4(accelerations: Callable[..., tuple[float, float]], road: Road, state: RideState,
+        dt: float, force: float, first: Optional[tuple[float, float]] = None
+        ) -> tuple[float, float, float, float]:
+    """
+    One RK4 step of ``dt`` [s] in ``state``'s contact branch; return (h, theta, h', theta').
+
+    ``accelerations(theta, h, h', theta', r, r', force, contact)`` is the right-hand side
+    (:class:`~iscm_ros.ride.fast.FusedRhs` or ``QuarterCar.accelerations``); ``first``, when
+    known, its value at ``state`` (the first stage).
+    """
+    height, rate = road.height, road.rate
     contact = state.contact
     t0 = state.time
     h, a, hv, av = state.body_heave, state.arm_angle, state.body_velocity, state.arm_rate
     half = 0.5 * dt
     tm, t1 = t0 + half, t0 + dt
-    r0, rm, r1 = height(t0), height(tm), height(t1)
-    q0, qm, q1 = rate(t0), rate(tm), rate(t1)
-    k1h, k1a = accelerations(a, h, hv, av, r0, q0, force, contact)
+    rm, r1, qm, q1 = height(tm), height(t1), rate(tm), rate(t1)
+    k1h, k1a = first if first is not None else accelerations(
+        a, h, hv, av, height(t0), rate(t0), force, contact)
     h2, a2, hv2, av2 = h + half * hv, a + half * av, hv + half * k1h, av + half * k1a
     k2h, k2a = accelerations(a2, h2, hv2, av2, rm, qm, force, contact)
     h3, a3, hv3, av3 = h + half * hv2, a + half * av2, hv + half * k2h, av + half * k2a

@@ -100,3 +100,25 @@ def test_a_spring_change_keeps_the_state():
     assert plant.state == before
     plant.advance_to(0.201, lambda state: 0.0)
     assert abs(plant.state.body_heave - before.body_heave) < 1e-5
+
+
+def test_the_fused_right_hand_side_is_the_library_one():
+    from iscm_ros.ride.fast import FusedRhs
+    model, _ = model_of(**{'tyre.damping': 300.0})
+    rhs = FusedRhs(model)
+    low, high = model.corner.lower_arm_angle_range
+    rng = np.random.default_rng(3)
+    for _ in range(500):
+        theta = float(rng.uniform(low, high))
+        h, hv, av, r, rr, force = (float(v) for v in rng.normal(0.0, [0.05, 0.5, 5.0, 0.02,
+                                                                      0.5, 1000.0]))
+        for contact in (True, False, None):
+            expected = model.accelerations(theta, h, hv, av, r, rr, force, contact)
+            got = rhs(theta, h, hv, av, r, rr, force, contact)
+            assert got == pytest.approx(expected, rel=1e-12, abs=1e-9)
+        terms = model.terms(theta)
+        forces = model.forces(terms, h, hv, av, r, rr, force)
+        values = rhs.evaluate(theta, h, hv, av, r, rr, force, None)
+        assert values[2:] == pytest.approx((forces.tyre, forces.tyre_unclipped, forces.strut),
+                                           rel=1e-12, abs=1e-9)
+        assert rhs.strut_rate(theta) == pytest.approx(terms.strut_rate, rel=1e-12)

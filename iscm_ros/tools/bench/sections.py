@@ -28,6 +28,7 @@ from typing import Any, Callable, NamedTuple
 from iscm_ros.tools.bench.drive import drive_errors, drive_rows, measure_drive
 from iscm_ros.tools.bench.kinematics import bench_kinematics
 from iscm_ros.tools.bench.node_run import measure_nodes
+from iscm_ros.tools.bench.ride import measure_ride, ride_errors, ride_rows
 from iscm_ros.tools.bench.suspension import measure_suspension, suspension_errors, suspension_rows
 from iscm_ros.tools.bench.targets import kinematics_rows, node_errors, node_rows, Row
 from iscm_ros.tools.bench.typed import measure_typed, typed_errors, typed_notes, typed_rows
@@ -58,6 +59,7 @@ SECTIONS = (
     Section('suspension', measure_suspension, suspension_rows, suspension_errors),
     Section('typed', measure_typed, typed_rows, typed_errors, typed_notes),
     Section('drive', measure_drive, drive_rows, drive_errors),
+    Section('ride', measure_ride, ride_rows, ride_errors),
 )
 
 

@@ -1,0 +1,197 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ride section: macpherson_node's road mode against its shaker mode, in the same run.
+
+At 1 kHz (``ride.step`` 1 ms), each in its own process and domain
+(:func:`.node_run.measure_node`), alternating ``rounds`` times:
+
+* ``clock``: the shaker on ``config/quarter_car.yaml`` (joint_states and the ten corner
+  topics);
+* ``road``: ``drive.mode:=road`` on ``config/quarter_car_iso.yaml`` (an ISO 8608 class C
+  road at 20 m/s), joint_states and sixteen Float64 topics, with a 1 kHz
+  ``strut_force_command`` (a 200 N sine at 1 Hz, from a thread of its own context) whose
+  receipt -> applied latency the node measures itself (steady clock, receipt in the
+  subscription callback to the first step that applies it) and reports in /diagnostics
+  (``command latency p99 [ms]``, over its last 2000 commands), read here at the end of
+  the window.
+
+Rows: achieved rate (slowest topic), CPU of each mode (the median over the rounds),
+road / clock CPU, the command latency p99; targets of issue 21: rate >= 99.5 %, CPU ratio
+<= 1.25, latency p99 <= 2 ms.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import threading
+import time
+from typing import Any
+
+from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_RIDE_TOPICS,
+                                STRUT_FORCE_COMMAND_TOPIC)
+from iscm_ros.tools.bench.files import default_params_file
+from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.suspension import macpherson_command
+from iscm_ros.tools.bench.targets import make_row, passes, Row
+
+RATE = 1000.0
+ROUNDS = 2
+LATENCY_KEY = 'command latency p99 [ms]'
+TARGETS = {'rate': ('>= 99.5 %', 0.995), 'cpu_ratio': ('<= 1.25', 1.25),
+           'latency': ('<= 2 ms', 2.0)}
+
+
+class CommandFeed:
+    """A strut_force_command at ``rate`` and the node's latency p99, in a context of its own."""
+
+    def __init__(self, node: Any, rate: float = RATE) -> None:
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import Float64
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        self.sent: list[int] = []  # measure_process counts it; no stamps to match
+        self.latency_ms = math.nan
+        self._context = Context()
+        rclpy.init(context=self._context, domain_id=node.context.get_domain_id(),
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self._node = rclpy.create_node('iscm_bench_command', context=self._context)
+        self._publish = self._node.create_publisher(
+            Float64, STRUT_FORCE_COMMAND_TOPIC,
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)).publish
+        self._node.create_subscription(DiagnosticArray, '/diagnostics', self._status, 10)
+        self._executor = SingleThreadedExecutor(context=self._context)
+        self._executor.add_node(self._node)
+        self._message = Float64()
+        self._period = 1.0 / rate
+        self._running = True
+        self._threads = [threading.Thread(target=self._run, daemon=True),
+                         threading.Thread(target=self._spin, daemon=True)]
+        for thread in self._threads:
+            thread.start()
+
+    def _status(self, array: Any) -> None:
+        for status in array.status:
+            for value in status.values:
+                if value.key == LATENCY_KEY and value.value != 'n/a':
+                    self.latency_ms = float(value.value)
+
+    def _spin(self) -> None:
+        while self._running and self._context.ok():
+            self._executor.spin_once(timeout_sec=0.05)
+
+    def _run(self) -> None:
+        deadline = time.monotonic()
+        start = deadline
+        while self._running:
+            deadline += self._period
+            delay = deadline - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+            elif delay < -self._period:
+                deadline = time.monotonic()
+            self._message.data = 200.0 * math.sin(2.0 * math.pi * (time.monotonic() - start))
+            self._publish(self._message)
+            self.sent.append(0)
+
+    def close(self) -> None:
+        """Stop publishing and spinning; shut the context down."""
+        import rclpy
+        self._running = False
+        for thread in self._threads:
+            thread.join(timeout=5.0)
+        self._executor.shutdown()
+        self._node.destroy_node()
+        rclpy.try_shutdown(context=self._context)
+
+
+def measure_ride(settings: dict[str, Any]) -> dict[str, Any]:
+    """Run the shaker and the road mode alternately, ``ROUNDS`` times each, at 1 kHz."""
+    runs: list[dict[str, Any]] = []
+    used: list[int] = []
+    clock_params = default_params_file('quarter_car.yaml')
+    road_params = default_params_file('quarter_car_iso.yaml')
+    for _ in range(settings.get('ride_rounds', ROUNDS)):
+        for mode in ('clock', 'road'):
+            feeds: dict[str, CommandFeed] = {}
+
+            def feed(node: Any) -> CommandFeed:
+                feeds['feed'] = CommandFeed(node)
+                return feeds['feed']
+
+            road = mode == 'road'
+            result = measure_node(
+                macpherson_command(), road_params if road else clock_params, RATE,
+                settings['duration'], settings['warmup'], avoid_domains=used,
+                extra_args=['-p', 'drive.mode:=road', '-p', 'marker_rate:=10.0'] if road
+                else ['-p', 'marker_rate:=10.0'],
+                float_topics=MACPHERSON_FLOAT_TOPICS + (MACPHERSON_RIDE_TOPICS if road else ()),
+                feed=feed if road else None)
+            used.append(result['domain_id'])
+            if road:
+                result['command_latency_p99_ms'] = feeds['feed'].latency_ms
+            result.update({'node': 'macpherson_node', 'mode': mode, 'rate': RATE})
+            runs.append(result)
+    return {'runs': runs}
+
+
+def _median(runs: list[dict[str, Any]], mode: str, key: str) -> float:
+    values = [run.get(key, math.nan) for run in runs if run['mode'] == mode
+              and 'error' not in run]
+    return statistics.median(values) if values else math.nan
+
+
+def ride_rows(data: dict[str, Any]) -> list[Row]:
+    """Rows of the section: per mode rate and CPU, the CPU ratio, the command latency."""
+    runs = data['runs']
+    section = f'ride @ {RATE:g} Hz'
+    rows = []
+    for mode in ('clock', 'road'):
+        subject = f'macpherson_node ({mode})'
+        fraction = min((run.get('achieved_rate_fraction', math.nan) for run in runs
+                        if run['mode'] == mode), default=math.nan)
+        target, limit = TARGETS['rate']
+        rows.append(make_row(section, subject, 'achieved rate (slowest topic, worst round)',
+                             'achieved_rate_fraction', fraction, '%',
+                             f'{100.0 * fraction:.2f} %', target=target if mode == 'road'
+                             else None, passed=passes(target, fraction, limit)
+                             if mode == 'road' else None))
+        cpu = _median(runs, mode, 'cpu_cores')
+        rows.append(make_row(section, subject, 'CPU (median of rounds)', 'cpu_cores', cpu,
+                             'cores', f'{cpu:.3f}'))
+    ratio = _median(runs, 'road', 'cpu_cores') / _median(runs, 'clock', 'cpu_cores')
+    target, limit = TARGETS['cpu_ratio']
+    rows.append(make_row(section, 'macpherson_node (road)', 'CPU road / clock', 'cpu_ratio',
+                         ratio, '-', f'{ratio:.3f}', target=target,
+                         passed=passes(target, ratio, limit)))
+    latency = max((run.get('command_latency_p99_ms', math.nan) for run in runs
+                   if run['mode'] == 'road'), default=math.nan)
+    target, limit = TARGETS['latency']
+    rows.append(make_row(section, 'macpherson_node (road)',
+                         'strut_force_command receipt -> applied p99 (worst round)',
+                         'command_latency_p99_ms', latency, 'ms', f'{latency:.3f}',
+                         target=target, passed=passes(target, latency, limit)))
+    return rows
+
+
+def ride_errors(data: dict[str, Any]) -> list[str]:
+    """One line per run of the section that could not be measured."""
+    return [f'ERROR macpherson_node ({run["mode"]}) @ {RATE:g} Hz: {run["error"]}; stderr: '
+            f'{run.get("stderr_tail", "").strip()[-300:]}' for run in data['runs']
+            if 'error' in run]
