@@ -50,8 +50,9 @@ from rclpy.node import Node
 from std_msgs.msg import Float64
 
 WARNING_PERIOD_NS = 1_000_000_000
-#: Steps one tick may take to catch up; further behind, the plant skips the rest (WARN).
-MAX_CATCH_UP_S = 1.0
+#: How far [s] one tick may catch up; further behind, the plant skips the rest (WARN), by
+#: whole steps (the stamps stay on the grid).
+MAX_CATCH_UP_S = 5.0
 RoadSample = NamedTuple('RoadSample', [(field, float) for field in
                                        CornerSample._fields + MACPHERSON_RIDE_TOPICS])
 ROAD_FLOAT_TOPICS = MACPHERSON_FLOAT_TOPICS + MACPHERSON_RIDE_TOPICS
@@ -162,10 +163,12 @@ class RoadDrive:
         elapsed = (now_ns - self.start_ns) * 1e-9
         behind = elapsed - plant.state.time
         if behind > MAX_CATCH_UP_S:
-            self.skipped += behind
+            step_ns = round(plant.step * 1e9)
+            shift = (now_ns - self.start_ns - round(plant.state.time * 1e9)) // step_ns * step_ns
+            self.start_ns += shift
+            self.skipped += shift * 1e-9
             self._logger.warning(f'the plant fell {behind:.6g} s behind the clock: skipping '
-                                 'that time (the state goes on from where it was)')
-            self.start_ns = now_ns - round(plant.state.time * 1e9)
+                                 f'{shift * 1e-9:.6g} s (the state goes on from where it was)')
             return None
         if first:
             return self.start_ns
