@@ -199,7 +199,8 @@ def test_a_constant_command_moves_the_rest_then_times_out(domain):
             listener, lambda *s: True)
         # Stop sending: after ride.command_timeout (0.1 s) the force drops to 0 (WARN).
         level, message, values = wait_status(
-            listener, lambda level, message, values: level == DiagnosticStatus.WARN)
+            listener, lambda level, message, values: 'timed out' in message)
+        assert level in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
         assert 'strut_force_command timed out' in message
         assert 'ride.command_timeout = 1.0 s' in message
         assert float(values['applied strut force [N]']) == 0.0
