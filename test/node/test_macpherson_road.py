@@ -348,3 +348,42 @@ def test_the_skyhook_loop_lowers_body_acceleration(domain):
     assert int(values['strut_force_command accepted']) > 1000  # a loop, closed over DDS
     # Library prediction for this road and window (1 step of delay): 1.10 -> 0.89 m/s^2.
     assert skyhook < 0.9 * passive, (passive, skyhook)
+
+
+def test_the_road_from_a_topic_is_held_and_bad_heights_refused(domain):
+    model, _ = model_of()
+    with Listener(domain) as listener, road_node(
+            domain, managed=False, **{'road.profile': 'topic', 'damper.bump': 8000.0,
+                                      'damper.rebound': 8000.0}) as node:
+        subscribe(listener)
+        publisher = command_publisher(listener, '/road_height_command')
+        # (Depth 1: one height at a time, each until the node's diagnostics count it.)
+        send_until(listener, publisher, 0.02, lambda level, message, v: int(
+            v['road_height_command accepted']) >= 1)
+        for count, value in enumerate((math.nan, math.inf, 1.5), start=1):
+            _, _, values = send_until(listener, publisher, value, lambda l_, m_, v: int(
+                v['road_height_command refused']) >= count)
+        assert values['road_height_command [m]'] == '0.02'
+        time.sleep(6.0)  # held: the car settles on it
+        listener.clear()
+        time.sleep(0.3)
+        road, heave = floats(listener, 'road_height'), floats(listener, 'body_heave')
+        assert node.stop()[0] == 0
+    assert np.all(road == 0.02)
+    assert np.max(np.abs(heave - static_equilibrium(model, 0.02).body_heave)) < 2e-5
+
+
+def test_leaving_the_travel_range_holds_the_last_state_with_an_error(domain):
+    high_bump = dict(BUMP, **{'road.height': 0.3, 'road.start': 0.5})
+    with Listener(domain) as listener, road_node(domain, managed=False, **high_bump) as node:
+        subscribe(listener)
+        level, message, values = wait_status(
+            listener, lambda level, message, v: 'ride plant stopped' in message, 15.0)
+        assert level == DiagnosticStatus.ERROR
+        assert 'travel.bump = 0.08 m' in message and 'holding the last valid state' in message
+        listener.clear()
+        time.sleep(1.5)
+        assert listener.received('/joint_states') == []  # nothing invalid, nothing new
+        assert node.process.poll() is None  # still up, still answering
+        assert status_values(listener)[0] == DiagnosticStatus.ERROR
+        assert node.stop()[0] == 0
