@@ -387,3 +387,38 @@ def test_leaving_the_travel_range_holds_the_last_state_with_an_error(domain):
         assert node.process.poll() is None  # still up, still answering
         assert status_values(listener)[0] == DiagnosticStatus.ERROR
         assert node.stop()[0] == 0
+
+
+def test_with_sim_time_the_plant_follows_clock(domain):
+    from rosgraph_msgs.msg import Clock
+    model, ride = model_of(**BUMP)
+    history = simulate(model, build_road(ride.road), 1.0, 1.0 / STEP,
+                       integrator=RideIntegrator(model, **TIGHT))
+    start_ns = 1000 * 1_000_000_000
+    with Listener(domain) as listener, road_node(domain, managed=False, use_sim_time=True,
+                                                 **BUMP) as node:
+        subscribe(listener)
+        clock = listener.node.create_publisher(Clock, '/clock', 10)
+        assert listener.wait_for(lambda: clock.get_subscription_count() > 0)
+        # Sim time at half speed, in 1 ms ticks: 1000 s ... 1001 s.
+        for k in range(1001):
+            message = Clock()
+            message.clock.sec, message.clock.nanosec = divmod(start_ns + k * STEP_NS,
+                                                              1_000_000_000)
+            clock.publish(message)
+            time.sleep(0.002)
+        time.sleep(0.5)
+        messages = listener.received('/joint_states')
+        assert node.stop()[0] == 0
+    assert len(messages) > 50
+    stamps = np.array([stamp_ns(m) for m in messages])
+    assert np.all((stamps >= start_ns) & (stamps <= start_ns + 1001 * STEP_NS))
+    # The plant's t = 0 is the first /clock it ticked on: the stamps are on that grid,
+    # and the states are the library's at t = stamp - that first tick.
+    first = min(stamps)
+    indices = (stamps - first) // STEP_NS
+    assert np.all((stamps - first) % STEP_NS == 0)
+    offset = next(k for k in range(0, 200) if np.max(np.abs(
+        np.array([m.position[2] for m in messages])
+        - history.strut_length[np.minimum(indices + k, history.time.size - 1)])) < 1e-6)
+    assert offset < 200 and indices[-1] + offset > 400  # well past the bump (t = 0.3 s)
