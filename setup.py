@@ -77,6 +77,7 @@ setup(
             'iscm-replay = iscm_ros.tools.replay:main',
             'iscm-ride = iscm_ros.tools.ride:main',
             'iscm-skyhook = iscm_ros.tools.skyhook:main',
+            'iscm-ride-tradeoff = iscm_ros.tools.ride_tradeoff:main',
         ],
     },
 )
