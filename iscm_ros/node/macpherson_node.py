@@ -48,6 +48,11 @@ message's, else estimated) the velocities are left out: an empty JointState velo
 fresh drive (sample history and counts start again) and deactivate destroys it.  Every
 publisher and the drive subscription take ``qos_overrides.*`` (rclpy's
 ``QoSOverridingOptions``).
+
+``drive.mode: road`` makes it a live ride plant (docs/ride_node.md): the quarter car of
+:mod:`iscm_ros.ride` stepped on its own grid by :class:`~iscm_ros.ride.plant.RidePlant`,
+with ``strut_force_command`` and, for ``road.profile: topic``, ``road_height_command`` as
+inputs and six more Float64 outputs; the wiring is :mod:`iscm_ros.node.ride_plant`.
 """
 
 from __future__ import annotations
