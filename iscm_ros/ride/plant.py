@@ -91,7 +91,7 @@ class RidePlant:
         self._rhs = FusedRhs(model)
         # The right-hand side at the current state under the last applied force (the
         # output, and the next step's first stage when the force stays): (force, values).
-        self._at_state: Optional[tuple[float, tuple[float, ...]]] = None
+        self._at_state: Optional[tuple[float, tuple[float, ...], float]] = None
         self.steps = 0
         self.state = initial_state(model, road, 0.0, force)
         self.applied_force = force
@@ -144,11 +144,11 @@ class RidePlant:
         """Return the outputs at the current state (the force applied over the last step)."""
         state, road, force = self.state, self.road, self.applied_force
         t = state.time
-        r = road.height(t)
         cached = self._at_state
         if cached is not None and cached[0] == force:
-            values = cached[1]
+            values, r = cached[1], cached[2]
         else:
+            r = road.height(t)
             values = self._rhs.evaluate(state.arm_angle, state.body_heave, state.body_velocity,
                                         state.arm_rate, r, road.rate(t), force, None)
         acceleration, _, tyre, unclipped, strut = values
@@ -170,14 +170,14 @@ class RidePlant:
         low, high = self.model.corner.lower_arm_angle_range
         if not (math.isfinite(y[0]) and low < y[1] < high):
             return self._exact(state, end, force)
-        values = rhs.evaluate(y[1], y[0], y[2], y[3], road.height(end), road.rate(end), force,
-                              state.contact)
+        r1 = y[4]
+        values = rhs.evaluate(y[1], y[0], y[2], y[3], r1, y[5], force, state.contact)
         unclipped = values[3]
         slack = CONTACT_SLACK * self.model.static_tyre_force
         if (unclipped < -slack) if state.contact else (unclipped > slack):
             return self._exact(state, end, force)
         if not state.contact or unclipped >= 0.0:  # the branch's values are the outputs'
-            self._at_state = (force, values)
+            self._at_state = (force, values, r1)
         return RideState(end, y[0], y[1], y[2], y[3], state.contact)
 
     def _exact(self, state: RideState, end: float, force: float) -> RideState:
@@ -199,9 +199,11 @@ class _Integrator(RideIntegrator):
 
 def rk4(accelerations: Callable[..., tuple[float, float]], road: Road, state: RideState,
         dt: float, force: float, first: Optional[tuple[float, float]] = None
-        ) -> tuple[float, float, float, float]:
+        ) -> tuple[float, float, float, float, float, float]:
     """
-    One RK4 step of ``dt`` [s] in ``state``'s contact branch; return (h, theta, h', theta').
+    One RK4 step of ``dt`` [s] in ``state``'s contact branch.
+
+    Return (h, theta, h', theta') at the end and the road's height and rate there.
 
     ``accelerations(theta, h, h', theta', r, r', force, contact)`` is the right-hand side
     (:class:`~iscm_ros.ride.fast.FusedRhs` or ``QuarterCar.accelerations``); ``first``, when
@@ -226,4 +228,4 @@ def rk4(accelerations: Callable[..., tuple[float, float]], road: Road, state: Ri
     return (h + sixth * (hv + 2.0 * hv2 + 2.0 * hv3 + hv4),
             a + sixth * (av + 2.0 * av2 + 2.0 * av3 + av4),
             hv + sixth * (k1h + 2.0 * k2h + 2.0 * k3h + k4h),
-            av + sixth * (k1a + 2.0 * k2a + 2.0 * k3a + k4a))
+            av + sixth * (k1a + 2.0 * k2a + 2.0 * k3a + k4a), r1, q1)

@@ -123,6 +123,8 @@ def test_install_layout(workspace):
         share / 'launch' / 'front_axle.launch.py',
         share / 'config' / 'macpherson_damper_bump.csv',
         share / 'launch' / 'replay.launch.py',
+        share / 'launch' / 'ride.launch.py',
+        share / 'config' / 'quarter_car_iso.yaml',
     ]
     missing = [str(path) for path in expected if not path.is_file()]
     assert not missing, 'missing from the install: %s' % missing
@@ -130,7 +132,7 @@ def test_install_layout(workspace):
 
 @pytest.mark.parametrize('script', [
     'iscm_node', 'macpherson_node', 'iscm-sweep', 'iscm-bench', 'iscm-monitor', 'iscm-urdf',
-    'iscm-replay'])
+    'iscm-replay', 'iscm-skyhook', 'iscm-ride-tradeoff'])
 def test_console_scripts_in_lib(workspace, script):
     # ros2 run looks executables up in <prefix>/lib/<package>/.
     exe = workspace['install'] / PACKAGE / 'lib' / PACKAGE / script
