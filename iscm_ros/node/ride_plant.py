@@ -87,6 +87,7 @@ class RoadDrive:
         self.start_ns: Optional[int] = None
         self.last_now_ns: Optional[int] = None
         self.skipped = 0.0
+        self._timed_out = False
         self._subscriptions: list[Any] = []
         self._throttle = WarningThrottle(WARNING_PERIOD_NS)
         self._clock = node.get_clock().handle
@@ -181,6 +182,12 @@ class RoadDrive:
 
         if plant.advance_to(elapsed, force) == 0:
             return None
+        timed_out = command.timed_out(now_ns)
+        if timed_out and not self._timed_out:
+            self._logger.warning(
+                f'{STRUT_FORCE_COMMAND_TOPIC}: no command for {command.age(now_ns):.3f} s > '
+                f'ride.command_timeout = {command.timeout!r} s: applying 0 N until the next')
+        self._timed_out = timed_out
         return start_ns + round(plant.state.time * 1e9)
 
 
