@@ -30,7 +30,9 @@ At 1 kHz (``ride.step`` 1 ms), each in its own process and domain
 
 Rows: achieved rate (slowest topic), CPU of each mode (the median over the rounds),
 road / clock CPU, the command latency p99; targets of issue 21: rate >= 99.5 %, CPU ratio
-<= 1.25, latency p99 <= 2 ms.
+<= 1.25, latency p99 <= 2 ms.  And, in process, what each mode computes per 1 kHz tick
+before publishing (:func:`bench_ticks`): the shaker's solve and sample, the plant's step
+(RK4 on the ISO road, the command rule) and sample, best of 5 rounds of 2000 ticks.
 """
 
 from __future__ import annotations
@@ -121,6 +123,43 @@ class CommandFeed:
         rclpy.try_shutdown(context=self._context)
 
 
+def bench_ticks() -> dict[str, float]:
+    """Time the compute of one tick of each mode [us], without publishing."""
+    import timeit
+    from iscm_ros.drives.strut_force import StrutForceCommand
+    from iscm_ros.node.macpherson_node import corner_sample
+    from iscm_ros.node.ride_plant import road_sample
+    from iscm_ros.parameters import load_parameter_file
+    from iscm_ros.parameters.macpherson_node import build_config
+    from iscm_ros.ride import QuarterCar
+    from iscm_ros.ride.plant import RidePlant
+
+    values = load_parameter_file(default_params_file('quarter_car_iso.yaml'),
+                                 node_name='macpherson_node')
+    values['drive.mode'] = 'road'
+    config = build_config(values)
+    corner, road = config.corner, config.road
+    camber = corner.state(0.0).camber_angle
+    ticks = 2000
+
+    def clock_ticks() -> None:
+        for k in range(ticks):
+            travel = 0.02 * math.sin(2.0 * math.pi * k / RATE)
+            corner_sample(corner, camber, corner.state_at_wheel_travel(travel), 0.1)
+
+    def road_ticks() -> None:
+        plant = RidePlant(QuarterCar(corner, road.ride.quarter_car), road.road, road.step)
+        command = StrutForceCommand(road.command_timeout, road.max_force, road.semi_active)
+        command.offer(100.0, 0)
+        for k in range(1, ticks + 1):
+            plant.advance_to(k / RATE, lambda state: command.force(
+                0, plant.strut_velocity(state)))
+            road_sample(corner, camber, plant.output())
+
+    return {key: min(timeit.repeat(run, number=1, repeat=5)) / ticks * 1e6
+            for key, run in (('clock_tick_us', clock_ticks), ('road_tick_us', road_ticks))}
+
+
 def measure_ride(settings: dict[str, Any]) -> dict[str, Any]:
     """Run the shaker and the road mode alternately, ``ROUNDS`` times each, at 1 kHz."""
     runs: list[dict[str, Any]] = []
@@ -148,7 +187,7 @@ def measure_ride(settings: dict[str, Any]) -> dict[str, Any]:
                 result['command_latency_p99_ms'] = feeds['feed'].latency_ms
             result.update({'node': 'macpherson_node', 'mode': mode, 'rate': RATE})
             runs.append(result)
-    return {'runs': runs}
+    return {'runs': runs, 'ticks': bench_ticks()}
 
 
 def _median(runs: list[dict[str, Any]], mode: str, key: str) -> float:
@@ -180,6 +219,13 @@ def ride_rows(data: dict[str, Any]) -> list[Row]:
     rows.append(make_row(section, 'macpherson_node (road)', 'CPU road / clock', 'cpu_ratio',
                          ratio, '-', f'{ratio:.3f}', target=target,
                          passed=passes(target, ratio, limit)))
+    ticks = data.get('ticks', {})
+    for key, subject, what in (
+            ('clock_tick_us', 'macpherson_node (clock)', 'solve + sample'),
+            ('road_tick_us', 'macpherson_node (road)', 'plant step + sample')):
+        value = ticks.get(key, math.nan)
+        rows.append(make_row(section, subject, f'compute per tick, in process ({what})', key,
+                             value, 'us', f'{value:.1f}'))
     latency = max((run.get('command_latency_p99_ms', math.nan) for run in runs
                    if run['mode'] == 'road'), default=math.nan)
     target, limit = TARGETS['latency']
