@@ -15,6 +15,7 @@
 """The fixed-step plant against the library's adaptive, event-located history."""
 
 import math
+import os
 
 from iscm_ros.parameters import load_parameter_file
 from iscm_ros.ride import (build_ride_parameters, build_road, QuarterCar, RideIntegrator,
@@ -24,7 +25,8 @@ from iscm_ros.ride.road import BumpRoad, FlatRoad, SineRoad
 from iscm_ros.suspension import build_corner_config
 import numpy as np
 import pytest
-from ros_harness import REPO
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 CONFIG = f'{REPO}/config/quarter_car.yaml'
 

@@ -15,11 +15,12 @@
 """iscm-ride-tradeoff: the figures it prints are the plant's, and bad input is one line."""
 
 import json
+import os
 
 from iscm_ros.tools.ride_tradeoff import main
 import pytest
-from ros_harness import REPO
 
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ISO = f'{REPO}/config/quarter_car_iso.yaml'
 
 
