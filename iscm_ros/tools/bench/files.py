@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 
 import iscm_ros
@@ -26,7 +27,7 @@ from iscm_ros.tools.ros_env import find_node_executable, isolated_environment
 
 #: The directory that holds the iscm_ros package (the source tree, or site-packages).
 SOURCE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(iscm_ros.__file__)))
-BASELINE_MODULE = 'iscm_ros.tools.bench_baseline'
+BASELINE_MODULE = 'iscm_ros.tools.bench.baseline'
 #: Run as ``python -m``: no module of the bench package imports it.
 PYTHON_FLOOR_MODULE = 'iscm_ros.tools.bench.python_floor'
 
@@ -40,6 +41,13 @@ def node_command() -> list[str]:
 def baseline_command() -> list[str]:
     """Return the baseline node command."""
     return [sys.executable, '-m', BASELINE_MODULE]
+
+
+def macpherson_command() -> list[str]:
+    """Return the macpherson_node command: the installed executable, else ``python -m``."""
+    found = shutil.which('macpherson_node', path=os.path.dirname(sys.executable)) or \
+        shutil.which('macpherson_node')
+    return [found] if found else [sys.executable, '-m', 'iscm_ros.node.macpherson_node']
 
 
 def python_floor_command(rate: float, relay: bool = False) -> list[str]:

@@ -45,9 +45,9 @@ from typing import Any
 
 from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_RIDE_TOPICS,
                                 STRUT_FORCE_COMMAND_TOPIC)
-from iscm_ros.tools.bench.files import default_params_file
+from iscm_ros.tools.bench.files import default_params_file, macpherson_command
 from iscm_ros.tools.bench.node_run import measure_node
-from iscm_ros.tools.bench.suspension import macpherson_command
+from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, passes, Row
 
 RATE = 1000.0
@@ -241,3 +241,6 @@ def ride_errors(data: dict[str, Any]) -> list[str]:
     return [f'ERROR macpherson_node ({run["mode"]}) @ {RATE:g} Hz: {run["error"]}; stderr: '
             f'{run.get("stderr_tail", "").strip()[-300:]}' for run in data['runs']
             if 'error' in run]
+
+
+SECTION = Section('ride', measure_ride, ride_rows, ride_errors, order=60)
