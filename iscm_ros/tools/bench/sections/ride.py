@@ -15,7 +15,8 @@
 """
 The ride section: macpherson_node's road mode against its shaker mode, in the same run.
 
-At 1 kHz (``ride.step`` 1 ms), each in its own process and domain
+At the first of ``--rates`` (issue 21's targets at 1 kHz, ``ride.step`` 1 ms), each in
+its own process and domain
 (:func:`.node_run.measure_node`), alternating ``rounds`` times:
 
 * ``clock``: the shaker on ``config/quarter_car.yaml`` (joint_states and the ten corner
@@ -113,8 +114,11 @@ class CommandFeed:
             self.sent.append(0)
 
     def close(self) -> None:
-        """Stop publishing and spinning; shut the context down."""
+        """Wait for a latency in the diagnostics (1 Hz; at most 3 s), stop, shut down."""
         import rclpy
+        deadline = time.monotonic() + 3.0
+        while math.isnan(self.latency_ms) and time.monotonic() < deadline:
+            time.sleep(0.05)
         self._running = False
         for thread in self._threads:
             thread.join(timeout=5.0)
@@ -161,7 +165,8 @@ def bench_ticks() -> dict[str, float]:
 
 
 def measure_ride(settings: dict[str, Any]) -> dict[str, Any]:
-    """Run the shaker and the road mode alternately, ``ROUNDS`` times each, at 1 kHz."""
+    """Run the shaker and the road mode alternately, ``ROUNDS`` times each."""
+    rate = settings['rates'][0]
     runs: list[dict[str, Any]] = []
     used: list[int] = []
     clock_params = default_params_file('quarter_car.yaml')
@@ -176,18 +181,19 @@ def measure_ride(settings: dict[str, Any]) -> dict[str, Any]:
 
             road = mode == 'road'
             result = measure_node(
-                macpherson_command(), road_params if road else clock_params, RATE,
+                macpherson_command(), road_params if road else clock_params, rate,
                 settings['duration'], settings['warmup'], avoid_domains=used,
-                extra_args=['-p', 'drive.mode:=road', '-p', 'marker_rate:=10.0'] if road
+                extra_args=['-p', 'drive.mode:=road', '-p', 'marker_rate:=10.0', '-p',
+                            f'ride.step:={min(0.001, 1.0 / rate)!r}'] if road
                 else ['-p', 'marker_rate:=10.0'],
                 float_topics=MACPHERSON_FLOAT_TOPICS + (MACPHERSON_RIDE_TOPICS if road else ()),
                 feed=feed if road else None)
             used.append(result['domain_id'])
             if road:
                 result['command_latency_p99_ms'] = feeds['feed'].latency_ms
-            result.update({'node': 'macpherson_node', 'mode': mode, 'rate': RATE})
+            result.update({'node': 'macpherson_node', 'mode': mode, 'rate': rate})
             runs.append(result)
-    return {'runs': runs, 'ticks': bench_ticks()}
+    return {'rate': rate, 'runs': runs, 'ticks': bench_ticks()}
 
 
 def _median(runs: list[dict[str, Any]], mode: str, key: str) -> float:
@@ -198,8 +204,9 @@ def _median(runs: list[dict[str, Any]], mode: str, key: str) -> float:
 
 def ride_rows(data: dict[str, Any]) -> list[Row]:
     """Rows of the section: per mode rate and CPU, the CPU ratio, the command latency."""
-    runs = data['runs']
-    section = f'ride @ {RATE:g} Hz'
+    runs, rate = data['runs'], data['rate']
+    section = f'ride @ {rate:g} Hz'
+    targeted = rate == RATE  # issue 21's targets are at 1 kHz
     rows = []
     for mode in ('clock', 'road'):
         subject = f'macpherson_node ({mode})'
@@ -209,16 +216,16 @@ def ride_rows(data: dict[str, Any]) -> list[Row]:
         rows.append(make_row(section, subject, 'achieved rate (slowest topic, worst round)',
                              'achieved_rate_fraction', fraction, '%',
                              f'{100.0 * fraction:.2f} %', target=target if mode == 'road'
-                             else None, passed=passes(target, fraction, limit)
-                             if mode == 'road' else None))
+                             and targeted else None, passed=passes(target, fraction, limit)
+                             if mode == 'road' and targeted else None))
         cpu = _median(runs, mode, 'cpu_cores')
         rows.append(make_row(section, subject, 'CPU (median of rounds)', 'cpu_cores', cpu,
                              'cores', f'{cpu:.3f}'))
     ratio = _median(runs, 'road', 'cpu_cores') / _median(runs, 'clock', 'cpu_cores')
     target, limit = TARGETS['cpu_ratio']
     rows.append(make_row(section, 'macpherson_node (road)', 'CPU road / clock', 'cpu_ratio',
-                         ratio, '-', f'{ratio:.3f}', target=target,
-                         passed=passes(target, ratio, limit)))
+                         ratio, '-', f'{ratio:.3f}', target=target if targeted else None,
+                         passed=passes(target, ratio, limit) if targeted else None))
     ticks = data.get('ticks', {})
     for key, subject, what in (
             ('clock_tick_us', 'macpherson_node (clock)', 'solve + sample'),
@@ -232,13 +239,14 @@ def ride_rows(data: dict[str, Any]) -> list[Row]:
     rows.append(make_row(section, 'macpherson_node (road)',
                          'strut_force_command receipt -> applied p99 (worst round)',
                          'command_latency_p99_ms', latency, 'ms', f'{latency:.3f}',
-                         target=target, passed=passes(target, latency, limit)))
+                         target=target if targeted else None,
+                         passed=passes(target, latency, limit) if targeted else None))
     return rows
 
 
 def ride_errors(data: dict[str, Any]) -> list[str]:
     """One line per run of the section that could not be measured."""
-    return [f'ERROR macpherson_node ({run["mode"]}) @ {RATE:g} Hz: {run["error"]}; stderr: '
+    return [f'ERROR macpherson_node ({run["mode"]}) @ {run["rate"]:g} Hz: {run["error"]}; stderr: '
             f'{run.get("stderr_tail", "").strip()[-300:]}' for run in data['runs']
             if 'error' in run]
 
