@@ -23,6 +23,7 @@ and is dropped after ride.command_timeout; clamping, semi-active and refusals; t
 skyhook loop (iscm-skyhook, a third process) lowers the body acceleration RMS.
 """
 
+import contextlib
 import math
 import os
 import shutil
@@ -322,19 +323,35 @@ def skyhook_executable():
 
 
 def body_acceleration_rms(domain, gain):
-    """Run the soft-damped plant on the ISO road for 5 s of plant time; RMS from t = 1 s."""
-    with Listener(domain) as listener, road_node(domain, **SOFT, **ISO) as node:
+    """Run the soft-damped plant on the ISO road; body acceleration RMS over t = 1 ... 6 s."""
+    with contextlib.ExitStack() as stack:
+        listener = stack.enter_context(Listener(domain))
+        node = stack.enter_context(road_node(domain, **SOFT, **ISO))
         subscribe(listener)
         controller = None
-        if gain:
-            controller = NodeProcess(domain, params_file=None, executable=skyhook_executable(),
-                                     parameters={'gain': gain}).__enter__()
+        if gain:  # (the stack stops it, whatever happens)
+            controller = stack.enter_context(NodeProcess(
+                domain, params_file=None, executable=skyhook_executable(),
+                parameters={'gain': gain}))
             assert listener.wait_for(
                 lambda: listener.node.count_publishers('/strut_force_command') >= 1)
         activate(listener)
-        assert listener.wait_for(lambda: len(listener.received('/body_acceleration')) >= 5000,
-                                 60.0)
-        acceleration = floats(listener, 'body_acceleration')[1000:5000]
+
+        def span():
+            messages = listener.received('/joint_states')
+            return (stamp_ns(messages[-1]) - stamp_ns(messages[0])) * 1e-9 if messages else 0.0
+
+        assert listener.wait_for(lambda: span() > 6.0, 120.0)
+        time.sleep(0.2)
+        messages = listener.received('/joint_states')
+        acceleration = floats(listener, 'body_acceleration')
+        # Sample i is JointState i (the same ticks, reliable, all from t = 0): plant time
+        # 1 s ... 6 s by the stamps.
+        times = (np.array([stamp_ns(m) for m in messages]) - stamp_ns(messages[0])) * 1e-9
+        count = min(len(times), len(acceleration))
+        window = (times[:count] >= 1.0) & (times[:count] <= 6.0)
+        acceleration = acceleration[:count][window]
+        assert acceleration.size > 200
         _, _, values = status_values(listener) or wait_status(listener, lambda *s: True)
         if controller is not None:
             assert controller.stop()[0] == 0
