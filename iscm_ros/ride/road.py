@@ -32,8 +32,9 @@ its rate jumps: the integrator restarts there).  ROS-free.
   same seed gives the same road on every machine and NumPy version), one per component
   in ascending n.  It is evaluated exactly at x_j = j X / N by an inverse real FFT (N =
   :data:`ISO_SAMPLES`, a 1 cm grid), height and slope, and between the samples by the
-  cubic Hermite interpolant of both (relative error below 3e-6 of the amplitude of
-  the shortest wave, 0.35 m).  The road repeats after X = 1310.72 m (65 s at 20 m/s).
+  cubic Hermite interpolant of both (within 2.3e-9 m of the sum of cosines for class
+  C, 1.2e-7 of its RMS height, measured in test/ride/test_ride_road.py).  The road
+  repeats after X = 1310.72 m (65 s at 20 m/s).
 * ``csv``: a file with the header ``time,height`` [s, m] or ``distance,height`` [m, m]
   (distance at ``road.speed``); the first column strictly increasing from <= 0,
   interpolated by a not-a-knot cubic spline (scipy) whose values and slopes are held
@@ -203,8 +204,11 @@ class HermiteRoad(Road):
         self.slopes = np.asarray(slopes, dtype=np.float64)
         self.speed, self.period = speed, period
         step = np.diff(self.knots)
-        self._uniform = bool(np.allclose(step, step[0], rtol=1e-12, atol=0.0))
+        # a uniform grid is located by a division (knots from arange * step vary by ulps)
+        self._uniform = bool(np.allclose(step, step[0], rtol=1e-9, atol=0.0))
         self._step = float(step[0])
+        self._inverse_step = 1.0 / self._step
+        self._last = self.knots.size - 2
         self._knots, self._values = self.knots.tolist(), self.values.tolist()
         self._slopes = self.slopes.tolist()
 
@@ -219,10 +223,10 @@ class HermiteRoad(Road):
             if x < 0.0:
                 x += self.period
         if self._uniform:
-            index = int((x - self._knots[0]) / self._step)
+            index = int((x - self._knots[0]) * self._inverse_step)
         else:
             index = bisect.bisect_right(self._knots, x) - 1
-        index = min(max(index, 0), len(self._knots) - 2)
+        index = min(max(index, 0), self._last)
         start = self._knots[index]
         width = self._knots[index + 1] - start
         return index, (x - start) / width, width
