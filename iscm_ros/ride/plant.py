@@ -37,14 +37,13 @@ stops, and says why in :attr:`RidePlant.failure` (one line, the library's).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, NamedTuple, Optional
+from typing import Callable, NamedTuple, Optional
 
 from iscm_ros.ride.dynamics import QuarterCar
 from iscm_ros.ride.fast import FusedRhs
 from iscm_ros.ride.params import RideError
 from iscm_ros.ride.road import Road
 from iscm_ros.ride.simulate import CONTACT_SLACK, initial_state, RideIntegrator, RideState
-import numpy as np
 
 #: A request this close below a grid time [s] still reaches it (clock rounding).
 GRID_SLACK = 1.0e-9
@@ -87,7 +86,7 @@ class RidePlant:
         if not (math.isfinite(step) and step > 0.0):
             raise RideError(f'ride.step = {step!r} s: must be > 0.0')
         self.model, self.road, self.step = model, road, step
-        self._integrator = _Integrator(model)
+        self._integrator = RideIntegrator(model)
         self._rhs = FusedRhs(model)
         # The right-hand side at the current state under the last applied force (the
         # output, and the next step's first stage when the force stays): (force, values).
@@ -101,7 +100,7 @@ class RidePlant:
     def set_model(self, model: QuarterCar) -> None:
         """Use ``model`` from the next step on (same corner and masses); the state stays."""
         self.model = model
-        self._integrator = _Integrator(model)
+        self._integrator = RideIntegrator(model)
         self._rhs = FusedRhs(model)
         self._at_state = None
 
@@ -183,18 +182,6 @@ class RidePlant:
     def _exact(self, state: RideState, end: float, force: float) -> RideState:
         self.exact_steps += 1
         return self._integrator.advance(state, end, self.road, force)[0]
-
-
-class _Integrator(RideIntegrator):
-    """RideIntegrator, with a run that ends at an event before any sample time handled."""
-
-    def _segment(self, *args: Any) -> Any:
-        # scipy's solve_ivp leaves t and y as empty lists when no t_eval point precedes a
-        # terminal event (a lift-off early in a short step); advance() needs arrays.
-        result = super()._segment(*args)
-        result.t = np.asarray(result.t, dtype=np.float64)
-        result.y = np.asarray(result.y, dtype=np.float64).reshape(4, result.t.size)
-        return result
 
 
 def rk4(accelerations: Callable[..., tuple[float, float]], road: Road, state: RideState,
