@@ -16,6 +16,7 @@
 
 import math
 import os
+import time
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -26,6 +27,7 @@ from iscm_ros.node.macpherson_node import build_corner_status, corner_sample, is
 from iscm_ros.parameters import ConfigError, load_parameter_file
 from iscm_ros.parameters.macpherson_node import build_config, DEFAULT_HARDPOINTS, SPECS
 from iscm_ros.suspension import HARDPOINT_NAMES
+from lifecycle_client import assert_healthy
 from macpherson_harness import (AMPLITUDE, assert_floats_are_the_library,
                                 assert_joint_states_are_the_corner_on_the_shaker, CONFIG,
                                 corner_node, executable, file_config, FREQUENCY, FRONT_AXLE,
@@ -36,6 +38,7 @@ from ros_harness import (get_parameters, Listener, REPO, run_node_to_exit, set_p
                          stamp_ns)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from streams import assert_period
 from visualization_msgs.msg import MarkerArray
 
 pytestmark = pytest.mark.ros
@@ -151,14 +154,13 @@ def test_every_topic_arrives_and_equals_the_library(domain):
     status = diagnostics[-1]
     values = {pair.key: pair.value for pair in status.values}
     design = corner.state(0.0)
-    assert status.level != status.ERROR, status.message
+    assert_healthy(status)
     assert values['design half_track [m]'] == f'{design.half_track:.9g}'
     assert values['design roll_center_height [m]'] == f'{design.roll_center_height:.9g}'
     assert values['guarded samples total'] == '0'
     assert float(values['travel margin to bump [m]']) >= 0.08 - AMPLITUDE - 1e-12
-    # Last: the rate (publish_rate 100 Hz), which a loaded machine can miss.
-    rate = (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
-    assert rate == pytest.approx(100.0, rel=0.05)
+    # The period (publish_rate 100 Hz), lost and skipped ticks aside.
+    assert_period(stamps, 0.01)
 
 
 @pytest.mark.parametrize('section, start', [
@@ -262,14 +264,19 @@ def test_sim_time_drives_the_shaker_exactly(domain):
     start_ns, step_ns = 1000 * 1_000_000_000, 50_000_000
     with Listener(domain) as listener, corner_node(
             domain, namespace='/sim', parameters={'use_sim_time': True}) as node:
-        listener.subscribe('/sim/joint_states', JointState)
+        subscription = listener.subscribe('/sim/joint_states', JointState)
         clock = listener.node.create_publisher(Clock, '/clock', QoSProfile(depth=10))
+        assert listener.wait_for(lambda: subscription.get_publisher_count() > 0)
+        assert listener.wait_for(lambda: clock.get_subscription_count() > 0)
         # No /clock yet: nothing is published.
         assert not listener.wait_for(lambda: listener.received('/sim/joint_states'), 3.0)
-        for step in range(300):
+        # Step the clock until 50 samples arrived (a tick the listener lost costs a step).
+        step, deadline = 0, time.monotonic() + 30.0
+        while len(listener.received('/sim/joint_states')) < 50 and time.monotonic() < deadline:
             now_ns = start_ns + step * step_ns
             clock.publish(Clock(clock=Time(sec=now_ns // 1_000_000_000,
                                            nanosec=now_ns % 1_000_000_000)))
+            step += 1
             listener.wait_for(lambda: False, 0.01)
         messages = listener.wait_for_messages('/sim/joint_states', 50)
         assert node.stop()[0] == 0

@@ -24,6 +24,7 @@ import time
 from typing import Any, Callable, Optional, Sequence
 
 from iscm_ros.interface import FLOAT_TOPICS, STATE_TOPICS
+from iscm_ros.node.shutdown import STOP
 from iscm_ros.tools.bench.cpu import machine_busy_seconds, process_cpu_seconds
 from iscm_ros.tools.bench.files import ros_environment
 from iscm_ros.tools.bench.recorder import Recorder, StateStream
@@ -98,17 +99,20 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     ``input_rate_hz``, what the source sent per second in the window.
     """
     domain = random_domain_id(avoid_domains)
-    recorder = Recorder(domain)
-    stream = StateStream(recorder, float_topics, typed=typed)
-    source = None if feed is None else feed(recorder.node)
-    recorder.start()
-    process = None
+    recorder = source = process = None
     result: dict[str, Any] = {'domain_id': domain, 'command': args,
                               'subscriber': 'typed' if typed else 'raw'}
     log = tempfile.TemporaryFile(mode='w+')  # a pipe could fill and block the node
     try:
-        process = subprocess.Popen(args, env=ros_environment(domain),
-                                   stdout=subprocess.DEVNULL, stderr=log, text=True)
+        # Ctrl-C waits until what is started is held (the finally block stops it): a
+        # half-built recorder (its executor thread) or an unheld child would outlive us.
+        with STOP.deferred():
+            recorder = Recorder(domain)
+            stream = StateStream(recorder, float_topics, typed=typed)
+            source = None if feed is None else feed(recorder.node)
+            recorder.start()
+            process = subprocess.Popen(args, env=ros_environment(domain),
+                                       stdout=subprocess.DEVNULL, stderr=log, text=True)
         wait_for_every_topic(stream, process, start_timeout)
         stream.check()
         time.sleep(warmup)
@@ -117,14 +121,16 @@ def measure_process(args: list[str], rate: float, duration: float, warmup: float
     except RuntimeError as error:
         result['error'] = str(error)
     finally:
-        if source is not None:
-            source.close()
-        recorder.close()
-        if process is not None:
-            stop_process(process)
-        log.seek(0)
-        result['stderr_tail'] = log.read()[-2000:]
-        log.close()
+        with STOP.deferred():  # Ctrl-C stops the bench after the node, never before
+            if source is not None:
+                source.close()
+            if recorder is not None:
+                recorder.close()
+            if process is not None:
+                stop_process(process)
+            log.seek(0)
+            result['stderr_tail'] = log.read()[-2000:]
+            log.close()
     return result
 
 
