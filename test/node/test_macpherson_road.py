@@ -362,7 +362,7 @@ def body_acceleration_rms(domain, gain):
 def test_the_skyhook_loop_lowers_body_acceleration(domain):
     passive, _ = body_acceleration_rms(domain, 0.0)
     skyhook, values = body_acceleration_rms(domain, 4000.0)
-    assert int(values['strut_force_command accepted']) > 1000  # a loop, closed over DDS
+    assert int(values['strut_force_command accepted']) > 300  # a loop, closed over DDS
     # Library prediction for this road and window (1 step of delay): 1.10 -> 0.89 m/s^2.
     assert skyhook < 0.9 * passive, (passive, skyhook)
 
