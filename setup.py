@@ -78,6 +78,8 @@ setup(
             'iscm-suspension = iscm_ros.entry_points:iscm_suspension',
             'iscm-replay = iscm_ros.entry_points:iscm_replay',
             'iscm-ride = iscm_ros.entry_points:iscm_ride',
+            'iscm-skyhook = iscm_ros.entry_points:iscm_skyhook',
+            'iscm-ride-tradeoff = iscm_ros.entry_points:iscm_ride_tradeoff',
         ],
     },
 )

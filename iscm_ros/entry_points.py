@@ -41,6 +41,8 @@ EXECUTABLES: dict[str, tuple[str, bool]] = {
     'macpherson-urdf': ('iscm_ros.tools.macpherson_urdf', True),
     'iscm-bench': ('iscm_ros.tools.bench', True),
     'iscm-ride': ('iscm_ros.tools.ride', True),
+    'iscm-skyhook': ('iscm_ros.tools.skyhook', False),
+    'iscm-ride-tradeoff': ('iscm_ros.tools.ride_tradeoff', True),
 }
 
 
@@ -65,3 +67,5 @@ iscm_urdf = _entry('iscm-urdf')
 macpherson_urdf = _entry('macpherson-urdf')
 iscm_bench = _entry('iscm-bench')
 iscm_ride = _entry('iscm-ride')
+iscm_skyhook = _entry('iscm-skyhook')
+iscm_ride_tradeoff = _entry('iscm-ride-tradeoff')
