@@ -12,9 +12,9 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ride bench rows (iscm_ros.tools.bench.ride): shape and judgement; one real run (slow)."""
+"""The ride bench rows (iscm_ros.tools.bench.sections.quarter_car): shape and judgement; one real run (slow)."""
 
-from iscm_ros.tools.bench.ride import measure_ride, ride_rows
+from iscm_ros.tools.bench.sections.quarter_car import measure_ride, ride_rows
 import pytest
 
 # iscm_ros.tools.bench (the package this section lives in) imports ROS 2 at import time.
@@ -39,7 +39,7 @@ def test_a_real_measurement_is_finite():
 
 
 def test_the_section_is_ready_to_be_a_bench_section():
-    from iscm_ros.tools.bench.ride import SECTION
+    from iscm_ros.tools.bench.sections.quarter_car import SECTION
     from iscm_ros.tools.bench.section import Section
-    assert isinstance(SECTION, Section) and SECTION.key == 'ride' and SECTION.order == 60
+    assert isinstance(SECTION, Section) and SECTION.key == 'quarter_car' and SECTION.order == 55
     assert SECTION.errors({}) == []

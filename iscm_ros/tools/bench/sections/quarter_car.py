@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-iscm-bench, ride section: 10 s of ISO 8608 class C at 20 m/s with 1 kHz output.
+iscm-bench, quarter_car section (the ride library, issue 20): 10 s of ISO 8608 class C at 20 m/s with 1 kHz output.
 
 What ``iscm-ride --params-file config/quarter_car_iso.yaml --duration 10`` computes
 (static equilibrium, the run from rest, the history at t = k / 1000), timed in this
@@ -23,10 +23,8 @@ costs: imports, the road's FFT).  Target (issue 20): <= 0.5 s, i.e. >= 20x real 
 
 Self-contained: :func:`measure_ride` returns the figures, :func:`ride_rows` the table
 rows (:func:`~iscm_ros.tools.bench.targets.make_row`), :func:`ride_errors` none, and the
-module ends with its :data:`SECTION` (order 60).  It plugs into ``iscm-bench`` by a pure
-rename to ``iscm_ros/tools/bench/sections/ride.py`` (the bench finds the sections there)
-plus its rows in docs/performance.md (the section table, ``--sections``, targets).
-``python -m iscm_ros.tools.bench.ride`` measures and prints the rows as JSON.
+module ends with its :data:`SECTION` (order 55; the bench finds it in ``sections/``).
+``python -m iscm_ros.tools.bench.sections.quarter_car`` measures and prints the rows as JSON.
 """
 
 from __future__ import annotations
@@ -83,12 +81,12 @@ def ride_rows(data: dict[str, Any]) -> list[Row]:
     subject = 'iscm_ros.ride.simulate'
     figure = f'10 s ISO 8608 C at 20 m/s, 1 kHz output ({data["method"]}, rtol {data["rtol"]:g})'
     return [
-        make_row('ride', subject, figure + ', CPU', 'cpu_s', data['cpu_s'], 's',
+        make_row('quarter_car', subject, figure + ', CPU', 'cpu_s', data['cpu_s'], 's',
                  f"{data['cpu_s']:.3f}", target=text,
                  passed=passes(text, data['cpu_s'], limit)),
-        make_row('ride', subject, figure + ', wall', 'wall_s', data['wall_s'], 's',
+        make_row('quarter_car', subject, figure + ', wall', 'wall_s', data['wall_s'], 's',
                  f"{data['wall_s']:.3f}"),
-        make_row('ride', subject, 'real-time factor (CPU)', 'real_time_factor',
+        make_row('quarter_car', subject, 'real-time factor (CPU)', 'real_time_factor',
                  data['real_time_factor'], 'x', f"{data['real_time_factor']:.1f}",
                  target='>= 20 x', passed=passes('>= 20 x', data['real_time_factor'], 20.0)),
     ]
@@ -99,7 +97,7 @@ def ride_errors(data: dict[str, Any]) -> list[str]:
     return []
 
 
-SECTION = Section('ride', measure_ride, ride_rows, ride_errors, order=60)
+SECTION = Section('quarter_car', measure_ride, ride_rows, ride_errors, order=55)
 
 
 def main(argv: Optional[list[str]] = None) -> int:
