@@ -12,15 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Launch four namespaced iscm_node instances, one per corner of a car."""
+"""
+Launch four namespaced iscm_node instances, one per corner of a car.
+
+The common arguments (:mod:`iscm_ros.launch_args`): ``namespace`` (in front of the
+corners: ``car`` gives /car/front_left ...), ``params_file`` (default
+config/four_corners.yaml, a section per corner), ``use_sim_time``, ``managed``,
+``autostart``, ``log_level``.
+"""
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
+from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
-from launch.substitutions import LaunchConfiguration
-from launch_ros.actions import Node
 
 CORNERS = ('front_left', 'front_right', 'rear_left', 'rear_right')
 
@@ -28,10 +33,9 @@ CORNERS = ('front_left', 'front_right', 'rear_left', 'rear_right')
 def generate_launch_description():
     default_params = os.path.join(
         get_package_share_directory('iscm_ros'), 'config', 'four_corners.yaml')
-    params_file = LaunchConfiguration('params_file')
     return LaunchDescription(
-        [DeclareLaunchArgument('params_file', default_value=default_params,
-                               description='one parameter file with a section per corner')]
-        + [Node(package='iscm_ros', executable='iscm_node', name='iscm_node',
-                namespace=corner, parameters=[params_file], output='screen')
-           for corner in CORNERS])
+        declare_common_arguments(default_params,
+                                 'one parameter file with a section per corner')
+        + [namespaced(*[action for corner in CORNERS
+                        for action in node_actions('iscm_node', 'iscm_node',
+                                                   namespace=corner)])])

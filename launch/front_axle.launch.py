@@ -15,9 +15,12 @@
 """
 Launch the front axle: macpherson_node in front_left and front_right, from one file.
 
-``managed:=true`` starts both corners as managed (lifecycle) nodes and brings each to
-active (configure at start, activate once it is inactive); ``autostart:=false`` as well
-leaves them unconfigured for a lifecycle manager, or for ``ros2 lifecycle set
+The common arguments (:mod:`iscm_ros.launch_args`): ``namespace`` (in front of both
+corners: ``car`` gives /car/front_left and /car/front_right), ``params_file`` (default
+config/front_axle.yaml, a section per corner, the right one mirrored: y -> -y),
+``use_sim_time``, ``managed``, ``autostart``, ``log_level``.  ``managed:=true`` starts both
+corners as managed (lifecycle) nodes and brings each to active; ``autostart:=false`` as
+well leaves them unconfigured for a lifecycle manager, or for ``ros2 lifecycle set
 /front_left/macpherson_node configure`` (then ``activate``, and the same for
 ``/front_right/macpherson_node``).
 """
@@ -25,62 +28,19 @@ leaves them unconfigured for a lifecycle manager, or for ``ros2 lifecycle set
 import os
 
 from ament_index_python.packages import get_package_share_directory
+from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
-from launch.conditions import IfCondition, UnlessCondition
-from launch.events import matches_action
-from launch.substitutions import AndSubstitution, LaunchConfiguration
-from launch_ros.actions import LifecycleNode, Node
-from launch_ros.event_handlers import OnStateTransition
-from launch_ros.events.lifecycle import ChangeState
-from lifecycle_msgs.msg import Transition
 
 #: The namespaces, one per corner; config/front_axle.yaml has a section for each.
 CORNERS = ('front_left', 'front_right')
 
 
-def _corner(namespace, params_file, use_sim_time, managed, autostart):
-    """Return the actions of one corner: its node, plain or managed, and the start."""
-    options = {'package': 'iscm_ros', 'executable': 'macpherson_node',
-               'name': 'macpherson_node', 'namespace': namespace, 'output': 'screen'}
-    managed_node = LifecycleNode(
-        parameters=[params_file, {'use_sim_time': use_sim_time, 'managed': True}],
-        condition=IfCondition(managed), **options)
-
-    def change_state(transition_id, **kwargs):
-        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(managed_node),
-                                           transition_id=transition_id), **kwargs)
-
-    return [
-        Node(parameters=[params_file, {'use_sim_time': use_sim_time}],
-             condition=UnlessCondition(managed), **options),
-        managed_node,
-        RegisterEventHandler(OnStateTransition(
-            target_lifecycle_node=managed_node, start_state='configuring',
-            goal_state='inactive',
-            entities=[change_state(Transition.TRANSITION_ACTIVATE)]),
-            condition=autostart),
-        change_state(Transition.TRANSITION_CONFIGURE, condition=autostart),
-    ]
-
-
 def generate_launch_description():
     default_params = os.path.join(
         get_package_share_directory('iscm_ros'), 'config', 'front_axle.yaml')
-    params_file = LaunchConfiguration('params_file')
-    use_sim_time = LaunchConfiguration('use_sim_time')
-    managed = LaunchConfiguration('managed')
-    autostart = IfCondition(AndSubstitution(managed, LaunchConfiguration('autostart')))
     return LaunchDescription(
-        [DeclareLaunchArgument('params_file', default_value=default_params,
-                               description='one parameter file with a section per corner '
-                                           '(the right one mirrored: y -> -y)'),
-         DeclareLaunchArgument('use_sim_time', default_value='false',
-                               description='follow /clock instead of the wall clock'),
-         DeclareLaunchArgument('managed', default_value='false',
-                               description='start both corners as managed (lifecycle) nodes'),
-         DeclareLaunchArgument('autostart', default_value='true',
-                               description='with managed:=true: bring them to active; false '
-                                           'leaves them unconfigured for a lifecycle manager')]
-        + [action for corner in CORNERS
-           for action in _corner(corner, params_file, use_sim_time, managed, autostart)])
+        declare_common_arguments(default_params, 'one parameter file with a section per '
+                                 'corner (the right one mirrored: y -> -y)')
+        + [namespaced(*[action for corner in CORNERS
+                        for action in node_actions('macpherson_node', 'macpherson_node',
+                                                   namespace=corner)])])

@@ -15,25 +15,24 @@
 """
 Launch iscm_node with a parameter file, in an optional namespace.
 
-``managed:=true`` starts it as a managed (lifecycle) node (``-p managed:=true``) and
-brings it to active: configure at start, activate once it is inactive.  A refused
-configure leaves it unconfigured, with the reason in its log.
+The common arguments (:mod:`iscm_ros.launch_args`): ``namespace``, ``params_file``
+(default config/iscm.yaml), ``use_sim_time``, ``managed`` (a managed node, brought to
+active unless ``autostart:=false``), ``autostart``, ``log_level``; and
+``robot_state_publisher:=true`` to start robot_state_publisher with the URDF generated
+from ``params_file``.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
+from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, EmitEvent, RegisterEventHandler
-from launch.conditions import IfCondition, UnlessCondition
-from launch.events import matches_action
+from launch.actions import DeclareLaunchArgument
+from launch.conditions import IfCondition
 from launch.substitutions import Command, LaunchConfiguration, PathJoinSubstitution
-from launch_ros.actions import LifecycleNode, Node
-from launch_ros.event_handlers import OnStateTransition
-from launch_ros.events.lifecycle import ChangeState
+from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackagePrefix
-from lifecycle_msgs.msg import Transition
 
 
 def generate_launch_description():
@@ -41,42 +40,14 @@ def generate_launch_description():
         get_package_share_directory('iscm_ros'), 'config', 'iscm.yaml')
     params_file = LaunchConfiguration('params_file')
     namespace = LaunchConfiguration('namespace')
-    use_sim_time = LaunchConfiguration('use_sim_time')
-    managed = LaunchConfiguration('managed')
-    node_options = {'package': 'iscm_ros', 'executable': 'iscm_node', 'name': 'iscm_node',
-                    'namespace': namespace, 'output': 'screen', 'emulate_tty': True}
-    managed_node = LifecycleNode(
-        parameters=[params_file, {'use_sim_time': use_sim_time, 'managed': True}],
-        condition=IfCondition(managed), **node_options)
-
-    def change_state(transition_id, **kwargs):
-        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(managed_node),
-                                           transition_id=transition_id), **kwargs)
-
     urdf_tool = PathJoinSubstitution(
         [FindPackagePrefix('iscm_ros'), 'lib', 'iscm_ros', 'iscm-urdf'])
-    return LaunchDescription([
-        DeclareLaunchArgument('params_file', default_value=default_params,
-                              description='ROS 2 parameter file for iscm_node'),
-        DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the node and its topics'),
-        DeclareLaunchArgument('use_sim_time', default_value='false',
-                              description='follow /clock instead of the wall clock'),
+    return LaunchDescription(declare_common_arguments(
+        default_params, 'ROS 2 parameter file for iscm_node') + [
         DeclareLaunchArgument('robot_state_publisher', default_value='false',
                               description='also start robot_state_publisher with the '
                                           'URDF generated from params_file'),
-        DeclareLaunchArgument('managed', default_value='false',
-                              description='start iscm_node as a managed (lifecycle) node '
-                                          'and bring it to active'),
-        Node(parameters=[params_file, {'use_sim_time': use_sim_time}],
-             condition=UnlessCondition(managed), **node_options),
-        managed_node,
-        RegisterEventHandler(OnStateTransition(
-            target_lifecycle_node=managed_node, start_state='configuring',
-            goal_state='inactive',
-            entities=[change_state(Transition.TRANSITION_ACTIVATE)]),
-            condition=IfCondition(managed)),
-        change_state(Transition.TRANSITION_CONFIGURE, condition=IfCondition(managed)),
+        namespaced(*node_actions('iscm_node', 'iscm_node', emulate_tty=True)),
         Node(
             package='robot_state_publisher',
             executable='robot_state_publisher',
@@ -86,7 +57,7 @@ def generate_launch_description():
                     # The node's own section of params_file: the URDF matches its geometry.
                     Command([urdf_tool, ' --params-file ', params_file,
                              ' --namespace /', namespace]), value_type=str),
-                'use_sim_time': use_sim_time,
+                'use_sim_time': LaunchConfiguration('use_sim_time'),
             }],
             condition=IfCondition(LaunchConfiguration('robot_state_publisher')),
         ),

@@ -18,16 +18,19 @@ Launch the replay demo: macpherson_node following a recorded damper potentiomete
 macpherson_node (``params_file``, default config/macpherson.yaml) runs with
 ``drive.mode:=joint_state`` on its strut joint; ``iscm-replay`` plays ``recording``
 (default config/macpherson_damper_bump.csv: the strut length through a bump and a
-rebound, 2 s at 200 Hz) into its ``drive_joint_states``, ``rate_scale`` times as fast,
-over and over unless ``loop:=false``.  Both run in ``namespace``.  A replay should lose no
-row, so the node's drive subscription is made reliable with room for a second of rows
-(:func:`iscm_ros.tools.replay.lossless_drive_overrides`).
+rebound, 2 s at 200 Hz; or an MCAP file's strut_length channel) into its
+``drive_joint_states``, ``rate_scale`` times as fast, over and over unless ``loop:=false``.
+Both run in ``namespace``; the other common arguments (:mod:`iscm_ros.launch_args`:
+``use_sim_time``, ``managed``, ``autostart``, ``log_level``) apply to the node.  A replay
+should lose no row, so the node's drive subscription is made reliable with room for a
+second of rows (:func:`iscm_ros.tools.replay.lossless_drive_overrides`).
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from iscm_ros.interface import MACPHERSON_JOINT_NAMES
+from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
 from iscm_ros.tools.replay import lossless_drive_overrides
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
@@ -41,12 +44,10 @@ STRUT_JOINT = MACPHERSON_JOINT_NAMES[2]
 def _corner_node(context):
     # The QoS overrides are named by the topic resolved in the namespace: known at launch.
     namespace = LaunchConfiguration('namespace').perform(context)
-    return [Node(package='iscm_ros', executable='macpherson_node', name='macpherson_node',
-                 namespace=namespace,
-                 parameters=[LaunchConfiguration('params_file'),
-                             {'drive.mode': 'joint_state', 'drive.joint': STRUT_JOINT,
-                              **lossless_drive_overrides(namespace)}],
-                 output='screen', emulate_tty=True)]
+    drive = {'drive.mode': 'joint_state', 'drive.joint': STRUT_JOINT,
+             **lossless_drive_overrides(namespace)}
+    return [namespaced(*node_actions('macpherson_node', 'macpherson_node',
+                                     parameters=[drive], emulate_tty=True))]
 
 
 def generate_launch_description():
@@ -55,24 +56,23 @@ def generate_launch_description():
     replay_arguments = [LaunchConfiguration('recording'), '--joint', STRUT_JOINT,
                         '--rate-scale', LaunchConfiguration('rate_scale')]
     replay_options = {'package': 'iscm_ros', 'executable': 'iscm-replay',
-                      'name': 'iscm_replay', 'namespace': LaunchConfiguration('namespace'),
-                      'output': 'screen'}
-    return LaunchDescription([
-        DeclareLaunchArgument('params_file',
-                              default_value=os.path.join(config, 'macpherson.yaml'),
-                              description='ROS 2 parameter file for macpherson_node'),
+                      'name': 'iscm_replay', 'output': 'screen',
+                      'ros_arguments': ['--log-level', LaunchConfiguration('log_level')]}
+    return LaunchDescription(declare_common_arguments(
+        os.path.join(config, 'macpherson.yaml'), 'ROS 2 parameter file for macpherson_node') + [
         DeclareLaunchArgument('recording',
                               default_value=os.path.join(config,
                                                          'macpherson_damper_bump.csv'),
-                              description='CSV time,strut_length [s, m] to replay'),
+                              description='CSV time,strut_length [s, m] (or an MCAP file) '
+                                          'to replay'),
         DeclareLaunchArgument('rate_scale', default_value='1.0',
                               description='play the recording this many times as fast'),
         DeclareLaunchArgument('loop', default_value='true',
                               description='repeat the recording until Ctrl-C'),
-        DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the node, the replay and the topics'),
         OpaqueFunction(function=_corner_node),
-        Node(arguments=replay_arguments + ['--loop'], condition=IfCondition(loop),
-             **replay_options),
-        Node(arguments=replay_arguments, condition=UnlessCondition(loop), **replay_options),
+        namespaced(
+            Node(arguments=replay_arguments + ['--loop'], condition=IfCondition(loop),
+                 **replay_options),
+            Node(arguments=replay_arguments, condition=UnlessCondition(loop),
+                 **replay_options)),
     ])

@@ -143,3 +143,37 @@ if [ "$(cat "$proj_stamp" 2>/dev/null || true)" != "$proj_hash" ] \
 else
     log "iscm_ros install up to date"
 fi
+# `ros2 run iscm_ros EXE` and `ros2 pkg executables` look in <prefix>/lib/iscm_ros/, where
+# colcon puts the console scripts; pip puts them in bin/: link each one there too.
+"$VENV/bin/python" - "$VENV" <<'PY'
+import importlib.metadata
+import os
+import shutil
+import sys
+
+lib = os.path.join(sys.argv[1], 'lib', 'iscm_ros')
+shutil.rmtree(lib, ignore_errors=True)
+os.makedirs(lib)
+scripts = importlib.metadata.distribution('iscm_ros').entry_points.select(
+    group='console_scripts')
+for script in scripts:
+    os.symlink(os.path.join('..', '..', 'bin', script.name), os.path.join(lib, script.name))
+PY
+
+# 3. The ROS 2 command-line tools (ros2 run/launch/topic/param/lifecycle..., launch,
+#    launch_ros: no wheels) from their sources in ../shared/ros2_cli, when this machine
+#    has that folder (scripts/ros2_cli_dir.sh says where).  Its install.sh is idempotent:
+#    it keeps a stamp of the sources' VERSION in the venv and does nothing a second time.
+ros2_cli="$(bash "$ROOT/scripts/ros2_cli_dir.sh")"
+if [ -n "$ros2_cli" ]; then
+    if [ "$(cat "$VENV/.ros2_cli_installed" 2>/dev/null || true)" \
+            != "$(cat "$ros2_cli/VERSION")" ]; then
+        log "installing the ros2 CLI tools from $ros2_cli"
+    else
+        log "ros2 CLI tools up to date"
+    fi
+    bash "$ros2_cli/install.sh" "$VENV" 2>&1 \
+        | { grep -v 'is ignored: it is neither a file nor a directory' || true; }
+else
+    log "no ../shared/ros2_cli: ros2 CLI not installed (the tests that need it skip)"
+fi
