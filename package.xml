@@ -26,6 +26,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-mcap-ros2-support-pip</exec_depend>
   <exec_depend>python3-pil</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
@@ -35,6 +37,7 @@
   <test_depend>python3-lxml</test_depend>
   <test_depend>python3-packaging</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
   <test_depend>python3-scipy</test_depend>
   <test_depend>python3-yourdfpy-pip</test_depend>
   <test_depend>rosgraph_msgs</test_depend>

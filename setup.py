@@ -47,10 +47,11 @@ setup(
     package_data={package_name: ['py.typed', 'tools/bench/floor.c']},
     data_files=data_files,
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
-    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml'],
+    install_requires=['setuptools', 'matplotlib', 'mcap', 'mcap-ros2-support', 'numpy', 'pillow',
+                      'pyyaml'],
     extras_require={
-        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'scipy',
-                 'yourdfpy'],
+        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'rosbags',
+                 'scipy', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',
@@ -76,6 +77,7 @@ setup(
             'macpherson-urdf = iscm_ros.tools.macpherson_urdf:main',
             'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
             'iscm-replay = iscm_ros.tools.replay:main',
+            'iscm-record = iscm_ros.tools.record:main',
         ],
     },
 )

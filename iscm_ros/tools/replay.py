@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-iscm-replay: play a recorded joint (CSV) into ``drive_joint_states`` as sensor_msgs/JointState.
+iscm-replay: play a recorded joint (CSV or MCAP) into ``drive_joint_states`` as JointState.
 
 Usage::
 
@@ -23,6 +23,9 @@ Usage::
 ``FILE`` has the header ``time,<position>`` and one row per sample: the time [s], strictly
 increasing, and the joint's position in SI (m for a prismatic joint such as a damper
 potentiometer's strut, rad for a revolute one), e.g. ``config/macpherson_damper_bump.csv``.
+An MCAP file (``iscm-record``, ``--mcap`` of the offline tools, ``ros2 bag``) plays the
+same way: its JointState channel naming the joint, or the strut's ``strut_length``
+channel (:mod:`iscm_ros.tools.mcap_recording`).
 Each row becomes one JointState with ``name = [NAME]`` (default ``strut_joint``, the strut
 of macpherson_node), ``position = [value]`` and no velocity (the driven node estimates it),
 published at its recorded time after the start, divided by ``--rate-scale``.
@@ -54,7 +57,8 @@ from typing import Any, Optional, Sequence, Union
 
 from iscm_ros.interface import DRIVE_TOPIC, MACPHERSON_JOINT_NAMES
 from iscm_ros.tools.cli import EXIT_OK, EXIT_USAGE, one_line, OneLineParser, UsageError
-from iscm_ros.tools.recording import read_recording, Recording, RecordingError, replay_rows
+from iscm_ros.tools.mcap_recording import load_recording
+from iscm_ros.tools.recording import Recording, RecordingError, replay_rows
 
 PROG = 'iscm-replay'
 #: The joint a recording drives unless ``--joint`` says otherwise: macpherson_node's strut.
@@ -128,7 +132,8 @@ def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser of ``iscm-replay``; its errors raise UsageError."""
     parser = OneLineParser(prog=PROG, description='Play a recorded joint (CSV '
                            f'time,<position>) into {DRIVE_TOPIC} as sensor_msgs/JointState.')
-    parser.add_argument('file', metavar='FILE', help='the recording: CSV time,<position> (SI)')
+    parser.add_argument('file', metavar='FILE', help='the recording: CSV time,<position> (SI) '
+                        'or an MCAP file')
     parser.add_argument('--joint', default=DEFAULT_JOINT,
                         help=f'JointState name of the recorded joint (default {DEFAULT_JOINT}, '
                              "macpherson_node's strut)")
@@ -189,7 +194,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         args = build_parser().parse_args(remove_ros_args(argv)[1:])
         if not args.joint.strip():
             raise UsageError(f'--joint = {args.joint!r}: must not be blank')
-        recording = read_recording(args.file)
+        recording = load_recording(args.file, args.joint)
     except (UsageError, RecordingError) as error:
         print(f'{PROG}: error: {one_line(error)}', file=sys.stderr)
         return EXIT_USAGE

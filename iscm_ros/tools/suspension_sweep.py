@@ -18,13 +18,16 @@ iscm-suspension: sweep a MacPherson corner over wheel travel; CSV, damper table,
 Usage::
 
     iscm-suspension --params-file FILE [--travel-min M] [--travel-max M]
-                    [--samples N] [--csv PATH] [--plot PATH] [--table PATH] [--json]
+                    [--samples N] [--csv PATH] [--mcap PATH] [--plot PATH]
+                    [--table PATH] [--json]
 
 The corner is read from the ROS 2 parameter file of ``macpherson_node``
 (``hardpoints.*``, ``travel.*``, ``drive.*``; docs/suspension.md) and solved
 through the ISCM (:mod:`iscm_ros.suspension`) at N wheel travels evenly
 spaced over [travel-min, travel-max] (default [-travel.rebound,
-travel.bump]).  ``--csv``: one row per sample, SI.  ``--table``: a
+travel.bump]).  ``--csv``: one row per sample, SI.  ``--mcap``: the samples as
+macpherson_node's Float64 topics (those of its outputs a sweep has: all but
+strut_velocity), sample k stamped k * ``MCAP_PERIOD_S`` as if swept at 100 Hz.  ``--table``: a
 data-logger conversion table, N rows evenly spaced in strut length.
 ``--plot``: camber, track change, roll-centre height, motion ratio and strut
 length against wheel travel.  A summary (design values, ranges, mean motion
@@ -54,6 +57,8 @@ TABLE_FIELDS = ('strut_length', 'wheel_travel', 'lower_arm_angle', 'camber_angle
                 'motion_ratio')
 TABLE_HEADER = ','.join(TABLE_FIELDS)
 DEFAULT_SAMPLES = 161
+#: Simulated time between two samples in ``--mcap`` [s]: a sweep at 100 Hz.
+MCAP_PERIOD_S = 0.01
 MAX_SAMPLES = 10_000_000
 
 Array = NDArray[np.float64]
@@ -75,6 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help=f'samples of the sweep and rows of the table, >= 2 '
                              f'(default: {DEFAULT_SAMPLES})')
     parser.add_argument('--csv', metavar='PATH', help='write one row per sample (SI)')
+    parser.add_argument('--mcap', metavar='PATH',
+                        help="write the samples as macpherson_node's Float64 topics, one "
+                             f'sample per {MCAP_PERIOD_S * 1e3:g} ms (MCAP)')
     parser.add_argument('--plot', metavar='PATH', help='write the sweep sheet as PNG')
     parser.add_argument('--table', metavar='PATH',
                         help='write the damper-potentiometer conversion table (CSV, evenly '
@@ -175,6 +183,15 @@ def _figures() -> Any:
     return suspension_figures
 
 
+def write_mcap(path: str, states: States) -> None:
+    """Write the sweep as macpherson_node's Float64 topics, sample k at k * MCAP_PERIOD_S."""
+    from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS
+    from iscm_ros.tools.mcap_output import write_state_mcap
+    topics = [name for name in MACPHERSON_FLOAT_TOPICS if name in STATE_FIELDS]
+    times = np.arange(states['wheel_travel'].size) * MCAP_PERIOD_S
+    write_state_mcap(path, times, states, topics)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run a parsed ``iscm-suspension`` command line; raise UsageError/ToolFailure."""
     if not 2 <= args.samples <= MAX_SAMPLES:
@@ -192,6 +209,8 @@ def run(args: argparse.Namespace) -> int:
     if args.csv:
         columns = [states[name] for name in STATE_FIELDS]
         write_output(lambda: write_csv_rows(args.csv, CSV_HEADER, columns), args.csv)
+    if args.mcap:
+        write_output(lambda: write_mcap(args.mcap, states), args.mcap)
     if args.table:
         lengths = np.linspace(states['strut_length'].min(), states['strut_length'].max(),
                               args.samples)

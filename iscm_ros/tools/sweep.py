@@ -18,14 +18,16 @@ iscm-sweep: sample the ISCM over time; CSV, plots (paper Figs. 7-10), GIF.
 Usage::
 
     iscm-sweep [--params-file FILE] [--duration SECONDS] [--samples N]
-               [--solver closed-form|numerical] [--csv PATH] [--plot PATH]
-               [--animate PATH] [--json]
+               [--solver closed-form|numerical] [--csv PATH] [--mcap PATH]
+               [--plot PATH] [--animate PATH] [--json]
 
 The mechanism and its crank motion come from the same ROS 2 parameter file
 as ``iscm_node`` (defaults without one: the paper's L1 = 30 mm,
 L2 = 10 mm, L4 = 5 mm, omega2 = 15 rad/s).  Samples are at
 ``t_i = i * duration / (N - 1)``, i = 0 .. N - 1, with the crank at
-``theta2(t) = theta2(0) + omega2 t + alpha2 t^2 / 2``.  A summary of the
+``theta2(t) = theta2(0) + omega2 t + alpha2 t^2 / 2``.  ``--mcap``: the samples as
+iscm_node publishes them (joint_states and the six Float64 topics, stamped t_i;
+:mod:`iscm_ros.tools.mcap_output`), for Foxglove, PlotJuggler, ``ros2 bag``.  A summary of the
 geometry and its limit positions goes to stdout (``--json``: as JSON, SI
 only).  Bad input exits with status 2 and one ``iscm-sweep: error: ...``
 line on stderr; a runtime failure (solver, missing Matplotlib) with 1.
@@ -42,7 +44,8 @@ import sys
 from typing import Any, Callable, Mapping, Optional, Sequence
 
 from iscm_ros import parameters
-from iscm_ros.interface import UNITS
+from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS,
+                                UNITS)
 from iscm_ros.kinematics import (crank_motion, Extreme, Geometry, limit_positions, solve_states,
                                  STATE_FIELDS)
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
@@ -88,6 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--solver', choices=SOLVERS, default='closed-form',
                         help='solver for the CSV and summary (default: closed-form)')
     parser.add_argument('--csv', metavar='PATH', help='write one row per sample (SI)')
+    parser.add_argument('--mcap', metavar='PATH',
+                        help="write the samples as iscm_node's topics, stamped t_i (MCAP)")
     parser.add_argument('--plot', metavar='PATH',
                         help='write a PNG of paper Figs. 7-10 (closed form vs numerical)')
     parser.add_argument('--animate', metavar='PATH',
@@ -240,6 +245,13 @@ def write_csv(path: str, times: Array, states: States) -> None:
 
     """
     write_csv_rows(path, CSV_HEADER, [times] + [states[name] for name in STATE_FIELDS])
+
+
+def write_mcap(path: str, config: parameters.NodeConfig, times: Array, states: States) -> None:
+    """Write the samples as iscm_node's state topics (:mod:`iscm_ros.tools.mcap_output`)."""
+    from iscm_ros.tools.mcap_output import write_state_mcap
+    write_state_mcap(path, times, states, FLOAT_TOPICS, config.joint_names,
+                     JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS)
 
 
 def _extreme(extreme: Optional[Extreme]) -> Optional[dict[str, float]]:
@@ -460,6 +472,8 @@ def run(args: argparse.Namespace) -> int:
     summary = build_summary(config, times, states, args.solver, args.duration)
     if args.csv:
         write_output(lambda: write_csv(args.csv, times, states), args.csv)
+    if args.mcap:
+        write_output(lambda: write_mcap(args.mcap, config, times, states), args.mcap)
     if args.plot:
         write_output(lambda: save_plot(args.plot, config, times, summary), args.plot)
     if args.animate:
