@@ -206,13 +206,18 @@ class McapWriter:
         return channel
 
     def write(self, channel: int, data: bytes, log_time_ns: int,
-              publish_time_ns: Optional[int] = None) -> None:
-        """Add one CDR message on ``channel`` (log time: when received; publish: sent)."""
+              publish_time_ns: Optional[int] = None, sequence: Optional[int] = None) -> None:
+        """
+        Add one CDR message on ``channel`` (log time: when received; publish: when sent).
+
+        ``sequence``: the publisher's sequence number of the message (the DDS publication
+        sequence number; a gap in it is a message lost); by default a count per channel.
+        """
+        self.sequence[channel] += 1
         self._writer.add_message(
             channel_id=channel, log_time=log_time_ns, data=data,
             publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
-            sequence=self.sequence[channel])
-        self.sequence[channel] += 1
+            sequence=(self.sequence[channel] if sequence is None else sequence) & 0xFFFFFFFF)
         self.messages += 1
         self.bytes += len(data)
 

@@ -23,11 +23,13 @@ Usage::
 By default every topic the package's nodes publish in ``NS`` (iscm_node's and
 macpherson_node's state topics, their markers, and /diagnostics) is recorded as it
 appears; ``--topics`` names the topics instead (relative names are taken in ``NS``).
-Each topic is subscribed raw (the CDR bytes as received, nothing deserialised) with a
-QoS its publishers match (reliable / transient local when every publisher offers it) and
-a deep history, and written by :class:`iscm_ros.tools.mcap_format.McapWriter`: the
-``ros2`` profile, ``ros2msg`` schemas with the complete definitions, ``cdr`` channels with
-the publishers' QoS, log time = received, publish time = the sender's source timestamp.
+Each topic is subscribed raw (the CDR bytes as received, nothing deserialised, taken every
+2 ms without an executor) with a QoS its publishers match (reliable / transient local when
+every publisher offers it) and a deep history, and written by
+:class:`iscm_ros.tools.mcap_format.McapWriter`: the ``ros2`` profile, ``ros2msg`` schemas
+with the complete definitions, ``cdr`` channels with the publishers' QoS, log time = received
+by the middleware, publish time = the sender's source timestamp, sequence = the publisher's
+sequence number (a gap in it is a lost message).
 
 Ctrl-C, SIGTERM or ``--duration`` ends the recording and closes the file (summary and
 index); a killed recorder leaves the chunks written so far readable.  On a terminal a
@@ -58,6 +60,8 @@ PACKAGE_TOPICS = tuple(dict.fromkeys(STATE_TOPICS + MACPHERSON_FLOAT_TOPICS
                                      + (MARKERS_TOPIC, DIAGNOSTICS_TOPIC)))
 #: History of each raw subscription: 2 s of a 1 kHz topic.
 DEPTH = 2000
+#: How often the recorder takes what its subscriptions hold [s] (DEPTH covers 2 s of it).
+POLL_PERIOD_S = 0.002
 #: How often the recorder looks for newly published topics [s].
 DISCOVERY_PERIOD_S = 0.25
 
@@ -102,13 +106,22 @@ def message_class(type_name: str) -> Any:
 
 
 class Recorder:
-    """The recording: subscriptions found by discovery, each written to one channel."""
+    """
+    The recording: subscriptions found by discovery, each drained into its channel.
 
-    def __init__(self, node: Any, writer: McapWriter, topics: Sequence[str]) -> None:
+    Messages are taken straight from the subscriptions (``take_message``, raw, with the
+    middleware's message info) by :meth:`drain`, not through an executor: rclpy's
+    executors cost about 0.3 ms of a core per message, a 1 kHz node's seven topics more than
+    a core; a take costs a few microseconds.
+    """
+
+    def __init__(self, node: Any, stream: Any, writer: McapWriter,
+                 topics: Sequence[str]) -> None:
         self.node = node
+        self.stream = stream
         self.writer = writer
         self.wanted = list(topics)
-        self.subscriptions: dict[str, Any] = {}
+        self.subscriptions: dict[str, tuple[Any, int]] = {}
 
     def discover(self) -> None:
         """Subscribe to each wanted topic that has a publisher now and no subscription yet."""
@@ -123,21 +136,39 @@ class Recorder:
             offered = [info.qos_profile for info in publishers]
             channel = self.writer.add_channel(topic, type_name,
                                               [profile_of(qos) for qos in offered])
-            self.subscriptions[topic] = self.node.create_subscription(
-                message_class(type_name), topic, self._writer_of(channel),
-                _matching_qos(offered), raw=True)
+            subscription = self.node.create_subscription(
+                message_class(type_name), topic, _never_called, _matching_qos(offered),
+                raw=True)
+            self.subscriptions[topic] = (subscription, channel)
 
-    def _writer_of(self, channel: int) -> Any:
+    def drain(self) -> int:
+        """Write every message waiting in the subscriptions; return how many."""
         write = self.writer.write
-
-        def record(data: bytes, info: Any) -> None:
-            write(channel, data, time.time_ns(), info['source_timestamp'])
-        return record
+        taken = 0
+        for subscription, channel in self.subscriptions.values():
+            handle = subscription.handle
+            with handle:
+                while True:
+                    result = handle.take_message(subscription.msg_type, True)
+                    if result is None:
+                        break
+                    data, info = result
+                    # log time: when the middleware received it; publish: the sender's
+                    # source timestamp (rosbag2's recv and send timestamps); sequence: the
+                    # publisher's, so a reader sees a lost message as a gap.
+                    write(channel, data, info['received_timestamp'] or time.time_ns(),
+                          info['source_timestamp'], info['publication_sequence_number'])
+                    taken += 1
+        return taken
 
     def progress(self) -> str:
         """Return the progress line: messages, MB, topics."""
         return (f'{PROG}: {self.writer.messages} messages, {self.writer.bytes / 1e6:.2f} MB, '
                 f'{len(self.subscriptions)}/{len(self.wanted)} topics')
+
+
+def _never_called(_: Any) -> None:  # pragma: no cover - the recorder takes, never spins
+    raise AssertionError('iscm-record takes its messages; no executor calls back')
 
 
 def _matching_qos(offered: Sequence[Any]) -> Any:
@@ -152,22 +183,27 @@ def _matching_qos(offered: Sequence[Any]) -> Any:
                     else DurabilityPolicy.VOLATILE))
 
 
-def record(node: Any, executor: Any, recorder: Recorder, duration: Optional[float],
-           progress: bool) -> None:
-    """Spin until ``duration`` passes (or Ctrl-C), discovering topics; print progress."""
+def record(recorder: Recorder, duration: Optional[float], progress: bool) -> None:
+    """Drain every POLL_PERIOD_S until ``duration`` passes (or Ctrl-C); print progress."""
     start = time.monotonic()
     next_discovery = next_progress = start
     while True:
         now = time.monotonic()
         if duration is not None and now - start >= duration:
+            recorder.drain()
             return
         if now >= next_discovery:
             recorder.discover()
             next_discovery = now + DISCOVERY_PERIOD_S
-        if progress and now >= next_progress:
-            print('\r' + recorder.progress(), end='', file=sys.stderr, flush=True)
+        if now >= next_progress:
+            # Once a second the file gets what its buffer holds: a killed recorder's file
+            # keeps every chunk closed a second before.
+            recorder.stream.flush()
+            if progress:
+                print('\r' + recorder.progress(), end='', file=sys.stderr, flush=True)
             next_progress = now + 1.0
-        executor.spin_once(timeout_sec=0.05)
+        recorder.drain()
+        time.sleep(POLL_PERIOD_S)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -191,18 +227,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     rclpy.init(args=argv)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     node = rclpy.create_node('iscm_record')
-    try:
-        from rclpy.experimental import EventsExecutor
-        executor: Any = EventsExecutor()
-    except ImportError:  # pragma: no cover - rclpy without the events executor
-        executor = rclpy.executors.SingleThreadedExecutor()
-    executor.add_node(node)
     writer = McapWriter(stream)
-    recorder = Recorder(node, writer, topics)
+    recorder = Recorder(node, stream, writer, topics)
     status = EXIT_OK
     started = time.monotonic()
     try:
-        record(node, executor, recorder, args.duration, sys.stderr.isatty())
+        record(recorder, args.duration, sys.stderr.isatty())
     except (KeyboardInterrupt, ExternalShutdownException):
         pass  # Ctrl-C ends a recording: the file is closed below
     except McapError as error:
@@ -210,7 +240,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         status = EXIT_FAILURE
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # ros2 launch's second SIGINT
-        executor.shutdown()
         node.destroy_node()
         writer.close()
         stream.close()
