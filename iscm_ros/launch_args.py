@@ -21,7 +21,9 @@ Every ``launch/*.launch.py`` declares :data:`COMMON_ARGUMENTS` through
 ``log_level`` mean the same in each:
 
 - ``namespace``: pushed in front of every node's own namespace (``car`` puts a corner
-  ``front_left`` in ``/car/front_left``);
+  ``front_left`` in ``/car/front_left``); a file with a section per corner
+  (``/front_left/iscm_node``) still gives each corner its own section there
+  (:func:`corner_nodes`);
 - ``params_file``: the ROS 2 parameter file (each launch file names its default);
 - ``use_sim_time``: follow /clock instead of the wall clock;
 - ``managed``: start the nodes as managed (lifecycle) nodes (``-p managed:=true``);
@@ -120,3 +122,40 @@ def node_actions(executable: str, name: str, namespace: str = '',
             condition=autostart),
         change_state(Transition.TRANSITION_CONFIGURE, condition=autostart),
     ]
+
+
+def corner_nodes(executable: str, name: str, corners: Sequence[str],
+                 **options: Any) -> Any:
+    """
+    Return the action that starts one node per corner, each with its section of the file.
+
+    At launch, ``params_file`` is read as rcl reads it for ``/<corner>/<name>`` (its
+    ``/**`` sections, then the corner's own); each corner's node gets those values as well
+    as the file, so under a pushed ``namespace`` (``/car/front_left/<name>``, which the
+    file's ``/front_left/<name>`` section does not match) it still runs with its own.
+    """
+    from launch.actions import OpaqueFunction
+    from launch.substitutions import LaunchConfiguration
+
+    def build(context: Any) -> list[Any]:
+        import tempfile
+
+        from iscm_ros.parameters import load_parameter_file
+        import yaml
+
+        path = LaunchConfiguration('params_file').perform(context)
+        actions = []
+        for corner in corners:
+            # A file of its own ('/**': the corner's values), as launch_ros writes a dict;
+            # a dict would reach the node with its lists dumped as Python tuples.
+            section = {key: list(value) if isinstance(value, tuple) else value
+                       for key, value in load_parameter_file(
+                           path, node_name=name, namespace='/' + corner).items()}
+            with tempfile.NamedTemporaryFile('w', prefix=f'iscm_{corner}_', suffix='.yaml',
+                                             delete=False) as stream:
+                yaml.safe_dump({'/**': {'ros__parameters': section}}, stream)
+            actions += node_actions(executable, name, namespace=corner,
+                                    parameters=[stream.name], **options)
+        return [namespaced(*actions)]
+
+    return OpaqueFunction(function=build)

@@ -24,7 +24,7 @@ config/four_corners.yaml, a section per corner), ``use_sim_time``, ``managed``,
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
+from iscm_ros.launch_args import corner_nodes, declare_common_arguments
 from launch import LaunchDescription
 
 CORNERS = ('front_left', 'front_right', 'rear_left', 'rear_right')
@@ -36,6 +36,4 @@ def generate_launch_description():
     return LaunchDescription(
         declare_common_arguments(default_params,
                                  'one parameter file with a section per corner')
-        + [namespaced(*[action for corner in CORNERS
-                        for action in node_actions('iscm_node', 'iscm_node',
-                                                   namespace=corner)])])
+        + [corner_nodes('iscm_node', 'iscm_node', CORNERS)])

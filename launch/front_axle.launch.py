@@ -28,7 +28,7 @@ well leaves them unconfigured for a lifecycle manager, or for ``ros2 lifecycle s
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
+from iscm_ros.launch_args import corner_nodes, declare_common_arguments
 from launch import LaunchDescription
 
 #: The namespaces, one per corner; config/front_axle.yaml has a section for each.
@@ -41,6 +41,4 @@ def generate_launch_description():
     return LaunchDescription(
         declare_common_arguments(default_params, 'one parameter file with a section per '
                                  'corner (the right one mirrored: y -> -y)')
-        + [namespaced(*[action for corner in CORNERS
-                        for action in node_actions('macpherson_node', 'macpherson_node',
-                                                   namespace=corner)])])
+        + [corner_nodes('macpherson_node', 'macpherson_node', CORNERS)])

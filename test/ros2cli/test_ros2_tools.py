@@ -1,0 +1,216 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The package through the real ``ros2`` tools, as a user starts it (test/ros2_cli.py).
+
+``ros2 launch`` of every launch file with its documented arguments: the topics appear in
+their namespaces at their rate (judged from the stamps), Ctrl-C ends every process
+"finished cleanly".  ``ros2 run`` of every executable, ``ros2 pkg executables``,
+``ros2 interface show``, ``ros2 topic echo/hz``, ``ros2 param get/set/dump/load`` (a bad set
+refused with the rule) and ``ros2 lifecycle get/set/nodes`` through every transition.
+Skipped, saying why, on a machine without the ros2 CLI sources; failed in CI instead.
+"""
+
+import os
+import re
+import time
+
+from iscm_ros.tools.ros_env import random_domain_id
+import numpy as np
+import pytest
+from ros2_cli import Ros2Process, run_ros2
+from ros_harness import Listener, stamp_ns
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+EXECUTABLES = ('iscm-bench', 'iscm-monitor', 'iscm-record', 'iscm-replay', 'iscm-suspension',
+               'iscm-sweep', 'iscm-urdf', 'iscm_node', 'macpherson-urdf', 'macpherson_node')
+
+
+def _assert_clean_exit(launch):
+    """Ctrl-C: exit 0 and every process the launch started 'finished cleanly'."""
+    status, seconds = launch.interrupt()
+    started = re.findall(r'process started with pid \[(\d+)\]', launch.output)
+    cleanly = re.findall(r'process has finished cleanly \[pid (\d+)\]', launch.output)
+    assert status == 0, launch.output[-3000:]
+    assert started and sorted(started) == sorted(cleanly), launch.output[-3000:]
+    assert 'process has died' not in launch.output
+    return seconds
+
+
+def _assert_at_rate(listener, topic, rate_hz, count=60, timeout=30.0):
+    """
+    Wait for ``count`` JointStates on ``topic`` after a warm-up; check their stamps' spacing.
+
+    The median spacing within [0.9, 1.5] periods: a loaded 2-core host ticks late, never
+    early (four nodes beside other suites: 13.7 ms seen for 10 ms); another rate (half or
+    twice it: a default, a wrong file) is outside.
+    """
+    assert listener.wait_for_messages(topic, 10, timeout), f'{topic}: nothing'
+    listener.clear()
+    messages = listener.wait_for_messages(topic, count, timeout)
+    assert len(messages) >= count, f'{topic}: {len(messages)} messages'
+    spacing = np.median(np.diff([stamp_ns(m) for m in messages])) * 1e-9
+    assert 0.9 / rate_hz <= spacing <= 1.5 / rate_hz, (topic, spacing)
+
+
+LAUNCHES = {
+    'iscm namespace': (['iscm.launch.py', 'namespace:=rig', 'log_level:=warn'],
+                       ['/rig/joint_states'], ['/rig/coupler_length']),
+    'iscm params_file managed': (
+        ['iscm.launch.py', f'params_file:={REPO}/config/iscm.yaml', 'managed:=true'],
+        ['/joint_states'], ['/slider_angle']),
+    'macpherson namespace managed': (
+        ['macpherson.launch.py', 'namespace:=corner', 'managed:=true'],
+        ['/corner/joint_states'], ['/corner/strut_length', '/corner/camber_angle']),
+    'front axle mirrored': (['front_axle.launch.py', 'namespace:=car'],
+                            ['/car/front_left/joint_states', '/car/front_right/joint_states'],
+                            ['/car/front_left/half_track', '/car/front_right/half_track']),
+    'four corners': (['four_corners.launch.py', 'namespace:=car'],
+                     [f'/car/{corner}/joint_states' for corner in
+                      ('front_left', 'front_right', 'rear_left', 'rear_right')], []),
+    'replay': (['replay.launch.py', 'namespace:=rig', 'rate_scale:=1.0'],
+               ['/rig/drive_joint_states'], ['/rig/strut_length']),
+}
+
+
+@pytest.mark.parametrize('case', sorted(LAUNCHES))
+def test_ros2_launch_of_every_launch_file(case):
+    arguments, joint_topics, float_topics = LAUNCHES[case]
+    domain = random_domain_id()
+    with Listener(domain) as listener:
+        for topic in joint_topics:
+            listener.subscribe(topic, JointState)
+        for topic in float_topics:
+            listener.subscribe(topic, Float64)
+        with Ros2Process(domain, ['launch', 'iscm_ros', *arguments]) as launch:
+            # The replay publishes at 200 Hz (its recording's rate), the nodes at 100 Hz.
+            for topic in joint_topics:
+                _assert_at_rate(listener, topic, 200.0 if case == 'replay' else 100.0)
+            for topic in float_topics:
+                assert listener.wait_for_messages(topic, 20), topic
+            if case == 'front axle mirrored':
+                left = listener.received('/car/front_left/half_track')[-1].data
+                right = listener.received('/car/front_right/half_track')[-1].data
+                assert left > 0.0 > right  # ISO 8855: y to the left; the right is mirrored
+            _assert_clean_exit(launch)
+
+
+def test_managed_false_autostart_leaves_it_unconfigured_for_ros2_lifecycle():
+    domain = random_domain_id()
+    node = '/rig/iscm_node'
+    with Listener(domain) as listener:
+        listener.subscribe('/rig/joint_states', JointState)
+        with Ros2Process(domain, ['launch', 'iscm_ros', 'iscm.launch.py', 'namespace:=rig',
+                                  'managed:=true', 'autostart:=false']) as launch:
+            deadline = time.monotonic() + 30.0
+            while time.monotonic() < deadline:
+                nodes = run_ros2(domain, ['lifecycle', 'nodes', '--no-daemon'])
+                if node in nodes.stdout.split():
+                    break
+                time.sleep(0.5)
+            assert node in nodes.stdout.split(), nodes.stdout + nodes.stderr
+
+            def state():
+                result = run_ros2(domain, ['lifecycle', 'get', '--no-daemon', node])
+                return result.stdout.split(' [')[0].strip()
+
+            assert state() == 'unconfigured'
+            time.sleep(1.0)
+            assert listener.received('/rig/joint_states') == []  # autostart:=false
+            for transition, expected in (('configure', 'inactive'), ('activate', 'active'),
+                                         ('deactivate', 'inactive'),
+                                         ('cleanup', 'unconfigured')):
+                result = run_ros2(domain, ['lifecycle', 'set', '--no-daemon', node,
+                                           transition])
+                assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
+                assert state() == expected
+                if expected == 'active':
+                    _assert_at_rate(listener, '/rig/joint_states', 100.0, count=30)
+            result = run_ros2(domain, ['lifecycle', 'set', '--no-daemon', node, 'shutdown'])
+            assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
+            assert state() == 'finalized'
+            _assert_clean_exit(launch)
+
+
+def test_ros2_param_get_set_dump_load_and_a_refused_set(tmp_path):
+    domain = random_domain_id()
+    node = '/rig/iscm_node'
+    with Ros2Process(domain, ['run', 'iscm_ros', 'iscm_node', '--ros-args',
+                              '-r', '__ns:=/rig', '--params-file',
+                              f'{REPO}/config/iscm.yaml']) as run:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            got = run_ros2(domain, ['param', 'get', '--no-daemon', node, 'publish_rate'])
+            if got.returncode == 0:
+                break
+            time.sleep(0.5)
+        assert got.stdout.strip() == 'Double value is: 100.0', got.stdout + got.stderr
+        refused = run_ros2(domain, ['param', 'set', '--no-daemon', node, 'publish_rate',
+                                    '-5.0'])
+        assert 'Setting parameter failed' in refused.stdout
+        assert 'publish_rate = -5.0' in refused.stdout, refused.stdout
+        done = run_ros2(domain, ['param', 'set', '--no-daemon', node, 'publish_rate', '50.0'])
+        assert done.stdout.strip() == 'Set parameter successful', done.stdout + done.stderr
+        dump = run_ros2(domain, ['param', 'dump', '--no-daemon', node])
+        assert 'publish_rate: 50.0' in dump.stdout, dump.stdout
+        dumped = tmp_path / 'dump.yaml'
+        dumped.write_text(dump.stdout.replace('publish_rate: 50.0', 'publish_rate: 80.0'),
+                          encoding='utf-8')
+        load = run_ros2(domain, ['param', 'load', '--no-daemon', node, str(dumped)])
+        assert 'Set parameter publish_rate successful' in load.stdout, load.stdout + load.stderr
+        got = run_ros2(domain, ['param', 'get', '--no-daemon', node, 'publish_rate'])
+        assert got.stdout.strip() == 'Double value is: 80.0'
+        echo = run_ros2(domain, ['topic', 'echo', '--no-daemon', '--once', '/rig/joint_states'])
+        assert 'crank_joint' in echo.stdout and 'position:' in echo.stdout, echo.stderr
+        status, _ = run.interrupt()
+        assert status == 0, run.output[-2000:]
+
+
+def test_ros2_topic_hz_of_a_node_started_by_ros2_run():
+    domain = random_domain_id()
+    with Ros2Process(domain, ['run', 'iscm_ros', 'macpherson_node', '--ros-args',
+                              '--params-file', f'{REPO}/config/macpherson.yaml']) as run:
+        with Ros2Process(domain, ['topic', 'hz', '/strut_length', '--window', '100']) as hz:
+            time.sleep(8.0)
+            hz.interrupt()
+        rates = [float(rate) for rate in re.findall(r'average rate: ([0-9.]+)', hz.output)]
+        assert rates and rates[-1] == pytest.approx(100.0, rel=0.1), hz.output
+        status, _ = run.interrupt()
+        assert status == 0, run.output[-2000:]
+
+
+@pytest.mark.parametrize('executable', [name for name in EXECUTABLES
+                                        if not name.endswith('_node')])
+def test_ros2_run_of_every_tool(executable):
+    result = run_ros2(random_domain_id(), ['run', 'iscm_ros', executable, '--help'])
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith('usage: '), result.stdout
+
+
+def test_ros2_pkg_executables_and_interface_show():
+    domain = random_domain_id()
+    listed = run_ros2(domain, ['pkg', 'executables', 'iscm_ros'])
+    assert listed.stdout.split() == [word for name in EXECUTABLES
+                                     for word in ('iscm_ros', name)]
+    for interface, field in (('sensor_msgs/msg/JointState', 'float64[] position'),
+                             ('std_msgs/msg/Float64', 'float64 data'),
+                             ('visualization_msgs/msg/MarkerArray', 'Marker[] markers'),
+                             ('diagnostic_msgs/msg/DiagnosticArray', 'DiagnosticStatus[]')):
+        shown = run_ros2(domain, ['interface', 'show', interface])
+        assert shown.returncode == 0 and field in shown.stdout, interface
