@@ -92,24 +92,38 @@ class Ros2Process:
         self.output = ''
 
     def __enter__(self) -> 'Ros2Process':
+        # A process group of its own, as a terminal's foreground job: Ctrl-C reaches
+        # ros2 and the processes it started (ros2 run's executable) at once.
         self.process = subprocess.Popen(self.args, env=self.env, stdout=subprocess.PIPE,
-                                        stderr=subprocess.STDOUT, text=True)
+                                        stderr=subprocess.STDOUT, text=True,
+                                        start_new_session=True)
         return self
 
     def interrupt(self, timeout: float = 30.0) -> tuple[int, float]:
-        """Send SIGINT (Ctrl-C), wait; return (exit status, seconds it took)."""
+        """Send SIGINT to the group (Ctrl-C), wait; return (exit status, seconds it took)."""
         assert self.process is not None
         start = time.monotonic()
-        self.process.send_signal(signal.SIGINT)
+        os.killpg(self.process.pid, signal.SIGINT)
         try:
             self.output, _ = self.process.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.output, _ = self.process.communicate()
+            self._kill()
             raise
         return self.process.returncode, time.monotonic() - start
 
+    def _kill(self) -> None:
+        assert self.process is not None
+        try:
+            os.killpg(self.process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        self.output, _ = self.process.communicate()
+
     def __exit__(self, *exc: Any) -> None:
         if self.process is not None and self.process.poll() is None:
-            self.process.kill()
-            self.output, _ = self.process.communicate()
+            self._kill()
+        elif self.process is not None:
+            try:  # nothing the group started outlives the test
+                os.killpg(self.process.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass

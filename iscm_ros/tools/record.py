@@ -21,8 +21,8 @@ Usage::
                 [--ros-args ...]
 
 By default every topic the package's nodes publish in ``NS`` (iscm_node's and
-macpherson_node's state topics, their markers, and /diagnostics) is recorded as it
-appears; ``--topics`` names the topics instead (relative names are taken in ``NS``).
+macpherson_node's state topics, their markers, /diagnostics, and their drive input
+``drive_joint_states``) is recorded as it appears; ``--topics`` names the topics instead (relative names are taken in ``NS``).
 Each topic is subscribed raw (the CDR bytes as received, nothing deserialised, taken every
 2 ms without an executor) with a QoS its publishers match (reliable / transient local when
 every publisher offers it) and a deep history, and written by
@@ -47,17 +47,18 @@ import sys
 import time
 from typing import Any, Optional, Sequence
 
-from iscm_ros.interface import (DIAGNOSTICS_TOPIC, MACPHERSON_FLOAT_TOPICS, MARKERS_TOPIC,
-                                STATE_TOPICS)
+from iscm_ros.interface import (DIAGNOSTICS_TOPIC, DRIVE_TOPIC, MACPHERSON_FLOAT_TOPICS,
+                                MARKERS_TOPIC, STATE_TOPICS)
 from iscm_ros.tools.cli import EXIT_FAILURE, EXIT_OK, EXIT_USAGE, one_line, OneLineParser
 from iscm_ros.tools.cli import UsageError
 from iscm_ros.tools.mcap_format import McapError, McapWriter, profile_of
 
 PROG = 'iscm-record'
 DEFAULT_OUTPUT = 'iscm_run.mcap'
-#: The topics the package's nodes publish, relative to their namespace (and /diagnostics).
+#: The topics the package's nodes publish, relative to their namespace (and /diagnostics),
+#: and their drive input (what iscm-replay publishes).
 PACKAGE_TOPICS = tuple(dict.fromkeys(STATE_TOPICS + MACPHERSON_FLOAT_TOPICS
-                                     + (MARKERS_TOPIC, DIAGNOSTICS_TOPIC)))
+                                     + (MARKERS_TOPIC, DIAGNOSTICS_TOPIC, DRIVE_TOPIC)))
 #: History of each raw subscription: 2 s of a 1 kHz topic.
 DEPTH = 2000
 #: How often the recorder takes what its subscriptions hold [s] (DEPTH covers 2 s of it).
