@@ -25,26 +25,24 @@ samples), each with its ratio to the ISCM closed form of the same corner
 Node: macpherson_node measured exactly as iscm_node is (:func:`.node_run.measure_node`,
 its own process and domain, ``config/macpherson.yaml``, ``-p publish_rate:=...``), on
 joint_states and its ten Float64 topics, once per rate and executor of the run, with
-iscm_node's targets, next to the corner baseline at the same rate (``bench_baseline
+iscm_node's targets, next to the corner baseline at the same rate (``baseline
 --corner``: macpherson_node's job, the same file and topics, done the straightforward way;
 the table's subject ``baseline (corner)``).
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import sys
-import timeit
 from typing import Any, Callable, Optional
 
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS
-from iscm_ros.tools.bench.files import default_params_file
-from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.files import default_params_file, macpherson_command
+from iscm_ros.tools.bench.node_run import measure_node, Runs
+from iscm_ros.tools.bench.section import Section
+from iscm_ros.tools.bench.sections.kinematics import best_time
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, passes, Row
 import numpy as np
 
-#: The section's baseline: ``bench_baseline`` in its macpherson_node mode.
+#: The section's baseline: ``baseline`` in its macpherson_node mode.
 BASELINE_MODE = '--corner'
 #: Its subject in the table (its runs stay ``node: 'baseline'``, as the ratios find it).
 BASELINE_SUBJECT = 'baseline (corner)'
@@ -63,11 +61,6 @@ FIGURES = (
     ('solve_states of its ISCM (baseline, NumPy)', 'solve_states_per_s', 'states/s', '{:.3g}',
      None, None, None),
 )
-
-
-def _best_time(function: Callable[[], Any], number: int, repeat: int) -> float:
-    """Return the best seconds per call over ``repeat`` rounds of ``number`` calls."""
-    return min(timeit.repeat(function, number=number, repeat=repeat)) / number
 
 
 def bench_corner() -> dict[str, float]:
@@ -90,7 +83,7 @@ def bench_corner() -> dict[str, float]:
                 function(value)
         return run
 
-    per_state = {key: _best_time(run, number=10, repeat=5) / SCALAR_SAMPLES for key, run in (
+    per_state = {key: best_time(run, number=10, repeat=5) / SCALAR_SAMPLES for key, run in (
         ('state_us', states_of(corner.state, angles)),
         ('state_at_wheel_travel_us', states_of(corner.state_at_wheel_travel, travels)),
         ('solve_state_us', states_of(lambda a: solve_state(geometry, a, 1.0, 0.0),
@@ -98,21 +91,14 @@ def bench_corner() -> dict[str, float]:
     samples = np.linspace(low, high, VECTOR_SAMPLES)
     corner.states(samples[:1000])  # first-call costs
     solve_states(geometry, samples[:1000] + corner.design_crank_angle, 1.0, 0.0)
-    states_s = _best_time(lambda: corner.states(samples), number=1, repeat=5)
+    states_s = best_time(lambda: corner.states(samples), number=1, repeat=5)
     crank_samples = samples + corner.design_crank_angle
-    solve_states_s = _best_time(lambda: solve_states(geometry, crank_samples, 1.0, 0.0),
-                                number=1, repeat=5)
+    solve_states_s = best_time(lambda: solve_states(geometry, crank_samples, 1.0, 0.0),
+                               number=1, repeat=5)
     result = {key: value * 1e6 for key, value in per_state.items()}
     result['states_per_s'] = VECTOR_SAMPLES / states_s
     result['solve_states_per_s'] = VECTOR_SAMPLES / solve_states_s
     return result
-
-
-def macpherson_command() -> list[str]:
-    """Return the macpherson_node command: the installed executable, else ``python -m``."""
-    found = shutil.which('macpherson_node', path=os.path.dirname(sys.executable)) or \
-        shutil.which('macpherson_node')
-    return [found] if found else [sys.executable, '-m', 'iscm_ros.node.macpherson_node']
 
 
 def macpherson_runs(settings: dict[str, Any]) -> list[tuple[str, list[str], Optional[str]]]:
@@ -124,18 +110,15 @@ def macpherson_runs(settings: dict[str, Any]) -> list[tuple[str, list[str], Opti
 
 def measure_macpherson_nodes(settings: dict[str, Any]) -> list[dict[str, Any]]:
     """Run the corner baseline, then macpherson_node per executor, at each rate."""
-    nodes = []
-    used: list[int] = []
+    runs = Runs()
     corner_params = default_params_file('macpherson.yaml')
     for rate in settings['rates']:
         for name, command, executor in macpherson_runs(settings):
-            result = measure_node(command, corner_params, rate, settings['duration'],
-                                  settings['warmup'], executor=executor, avoid_domains=used,
-                                  float_topics=MACPHERSON_FLOAT_TOPICS)
-            used.append(result['domain_id'])
-            result.update({'node': name, 'rate': rate, 'executor': executor})
-            nodes.append(result)
-    return nodes
+            runs.keep(measure_node(command, corner_params, rate, settings['duration'],
+                                   settings['warmup'], executor=executor,
+                                   avoid_domains=runs.used,
+                                   float_topics=MACPHERSON_FLOAT_TOPICS), name, rate, executor)
+    return runs.nodes
 
 
 def measure_suspension(settings: dict[str, Any]) -> dict[str, Any]:
@@ -165,3 +148,6 @@ def suspension_rows(data: dict[str, Any]) -> list[Row]:
 def suspension_errors(data: dict[str, Any]) -> list[str]:
     """One line per node run of the section that could not be measured."""
     return node_errors(data['nodes'])
+
+
+SECTION = Section('suspension', measure_suspension, suspension_rows, suspension_errors, order=30)
