@@ -26,7 +26,8 @@ cut short by a crash stays readable up to its last whole chunk.
 :class:`McapWriter` takes serialised (CDR) messages: the recorder's raw subscriptions
 hand them over as received, the offline tools serialise theirs with
 :func:`cdr_serializer` (``mcap-ros2-support``, no rclpy).  The ``.msg`` files come from
-the ament index (``share/<pkg>/msg``), which the ROS wheels install.
+the ament index (``share/<pkg>/msg`` under ``AMENT_PREFIX_PATH``), which the ROS wheels
+install.
 """
 
 from __future__ import annotations
@@ -53,18 +54,24 @@ class McapError(ValueError):
 
 
 def _msg_path(type_name: str) -> str:
+    """
+    Return the .msg file of ``type_name`` from the ament index, as ament_index_python finds it.
+
+    The first prefix of ``AMENT_PREFIX_PATH`` that registers the package
+    (``share/ament_index/resource_index/packages/<pkg>``) holds ``share/<pkg>/msg/<Type>.msg``;
+    read here without ament_index_python, so the offline tools' ``--mcap`` stays ROS-free.
+    """
     package, kind, name = _split(type_name)
-    from ament_index_python.packages import (get_package_share_directory,
-                                             PackageNotFoundError)
-    try:
-        share = get_package_share_directory(package)
-    except PackageNotFoundError:
-        raise McapError(f'message type {type_name!r}: package {package!r} is not in the '
-                        'ament index (AMENT_PREFIX_PATH)') from None
-    path = os.path.join(share, kind, name + '.' + kind)
-    if not os.path.isfile(path):
-        raise McapError(f'message type {type_name!r}: no {path}')
-    return path
+    for prefix in filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)):
+        marker = os.path.join(prefix, 'share', 'ament_index', 'resource_index', 'packages',
+                              package)
+        if os.path.isfile(marker):
+            path = os.path.join(prefix, 'share', package, kind, name + '.' + kind)
+            if not os.path.isfile(path):
+                raise McapError(f'message type {type_name!r}: no {path}')
+            return path
+    raise McapError(f'message type {type_name!r}: package {package!r} is not in the ament '
+                    'index (AMENT_PREFIX_PATH)')
 
 
 def _split(type_name: str) -> tuple[str, str, str]:

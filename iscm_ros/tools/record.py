@@ -22,7 +22,8 @@ Usage::
 
 By default every topic the package's nodes publish in ``NS`` (iscm_node's and
 macpherson_node's state topics, their markers, /diagnostics, and their drive input
-``drive_joint_states``) is recorded as it appears; ``--topics`` names the topics instead (relative names are taken in ``NS``).
+``drive_joint_states``) is recorded as it appears; ``--topics`` names the topics instead
+(relative names are taken in ``NS``).
 Each topic is subscribed raw (the CDR bytes as received, nothing deserialised, taken every
 2 ms without an executor) with a QoS its publishers match (reliable / transient local when
 every publisher offers it) and a deep history, and written by

@@ -167,7 +167,14 @@ def test_every_pin_installs_on_every_supported_python(version):
     def is_pinned(item: dict) -> bool:
         return canonicalize_name(item['metadata']['name']) in pinned
 
-    platform = [item for item in items if _is_platform_wheel(item)]
+    def excluded(item: dict) -> bool:
+        spec = item['metadata'].get('requires_python')
+        return bool(spec) and Version(f'{version}.0') not in SpecifierSet(spec)
+
+    # An unpinned dependency whose own Requires-Python excludes the version is one a marker
+    # drops there (rosbags needs backports.zstd on Python < 3.14 only: <3.14 says so).
+    platform = [item for item in items if _is_platform_wheel(item)
+                and (is_pinned(item) or not excluded(item))]
     assert platform, 'the requirements resolve to no platform wheel: check the report'
     refused = [f'{_file_name(item)} requires Python {item["metadata"]["requires_python"]}'
                for item in items if not _is_platform_wheel(item) and is_pinned(item)

@@ -37,8 +37,6 @@ import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_typestore, Stores
 
-pytestmark = pytest.mark.ros
-
 REPO = Path(__file__).resolve().parents[2]
 MACPHERSON = str(REPO / 'config' / 'macpherson.yaml')
 
