@@ -48,10 +48,10 @@ setup(
     data_files=data_files,
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
     install_requires=['setuptools', 'matplotlib', 'mcap', 'mcap-ros2-support', 'numpy', 'pillow',
-                      'pyyaml'],
+                      'pyyaml', 'scipy'],
     extras_require={
-        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'rosbags',
-                 'scipy', 'yourdfpy'],
+        'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'pytest-xdist',
+                 'rosbags', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',
@@ -78,6 +78,7 @@ setup(
             'iscm-suspension = iscm_ros.tools.suspension_sweep:main',
             'iscm-replay = iscm_ros.tools.replay:main',
             'iscm-record = iscm_ros.tools.record:main',
+            'iscm-ride = iscm_ros.tools.ride:main',
         ],
     },
 )

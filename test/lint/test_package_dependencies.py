@@ -34,6 +34,7 @@ ROSDEP_KEYS = {
     'packaging': 'python3-packaging',
     'pillow': 'python3-pil',
     'pytest': 'python3-pytest',
+    'pytest-xdist': 'python3-pytest-xdist',
     'pyyaml': 'python3-yaml',
     'rosbags': 'python3-rosbags-pip',
     'scipy': 'python3-scipy',

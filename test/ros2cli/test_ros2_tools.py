@@ -40,7 +40,8 @@ from std_msgs.msg import Float64
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-EXECUTABLES = ('iscm-bench', 'iscm-monitor', 'iscm-record', 'iscm-replay', 'iscm-suspension',
+EXECUTABLES = ('iscm-bench', 'iscm-monitor', 'iscm-record', 'iscm-replay', 'iscm-ride',
+               'iscm-suspension',
                'iscm-sweep', 'iscm-urdf', 'iscm_node', 'macpherson-urdf', 'macpherson_node')
 
 
