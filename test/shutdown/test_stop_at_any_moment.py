@@ -90,6 +90,19 @@ def _csv_complete(path: str):
     return None
 
 
+def _mcap(path: str):
+    from mcap.reader import make_reader
+    try:
+        with open(path, 'rb') as stream:
+            make_reader(stream).get_summary()
+            stream.seek(0)
+            for _ in make_reader(stream).iter_messages():
+                pass
+    except Exception as error:  # noqa: B902 - any reader failure is an incomplete file
+        return f'{os.path.basename(path)}: unreadable MCAP ({error})'
+    return None
+
+
 def _png(path: str):
     try:
         with Image.open(path) as image:
@@ -120,6 +133,14 @@ def executables() -> dict[str, Executable]:
             '0.5', os.path.join(CONFIG, 'macpherson_damper_bump.csv')], True, 'rows of'),
         'iscm-monitor': Executable('iscm-monitor', [_installed('iscm-monitor')], True,
                                    'Ctrl-C to quit'),
+        'iscm-record': Executable('iscm-record', [_installed('iscm-record'), '-o', 'run.mcap'],
+                                  True, 'Ctrl-C to stop', outputs={'run.mcap': _mcap}),
+        'iscm-skyhook': Executable('iscm-skyhook', [_installed('iscm-skyhook')], True,
+                                   'skyhook: gain'),
+        'iscm-ride-tradeoff': Executable('iscm-ride-tradeoff', [
+            _installed('iscm-ride-tradeoff'), '--params-file',
+            os.path.join(CONFIG, 'quarter_car_iso.yaml'), '--duration', '2', '--plot',
+            'tradeoff.png'], False, outputs={'tradeoff.png': _png}),
         'iscm-sweep': Executable('iscm-sweep', [
             _installed('iscm-sweep'), '--csv', 'sweep.csv', '--plot', 'sweep.png'], False,
             outputs={'sweep.csv': _csv_rows(501), 'sweep.png': _png}),
