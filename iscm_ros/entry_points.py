@@ -19,8 +19,8 @@ Every entry here installs :data:`~iscm_ros.node.shutdown.STOP` before its module
 NumPy, matplotlib: up to half a second) is imported, so no signal at any moment of a
 process's life ends it with a traceback (:mod:`iscm_ros.node.shutdown`).  Executables that
 run until stopped (the nodes, iscm-replay, iscm-monitor, iscm-record, iscm-skyhook) finish
-what they do and exit 0; the tools that compute a result are *abortable*: a signal ends them at once, with
-128 + its number and no half-written output.
+what they do and exit 0; the tools that compute a result are *abortable*: a signal ends
+them at once, with 128 + its number and no half-written output.
 """
 
 from __future__ import annotations

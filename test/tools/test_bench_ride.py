@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The ride bench rows (iscm_ros.tools.bench.sections.quarter_car): shape and judgement; one real run (slow)."""
+"""The quarter_car bench rows (bench.sections.quarter_car): shape, judgement; a real run (slow)."""
 
 from iscm_ros.tools.bench.sections.quarter_car import measure_ride, ride_rows
 import pytest

@@ -79,7 +79,13 @@ def _stamp(message):
 
 def test_a_1khz_node_recorded_for_10_s_keeps_up_within_0_3_cores(domain, tmp_path):
     path = tmp_path / 'run.mcap'
-    with NodeProcess(domain, parameters={'publish_rate': 1000.0, 'marker_rate': 10.0}) as node:
+    # A deep reliable history on the state topics (what a user recording on a busy host
+    # sets, docs/recording.md): a stalled host then delays samples instead of dropping
+    # them, so a gap can only be the recorder's.
+    deep = {f'qos_overrides./{topic}.publisher.depth': 5000
+            for topic in ['joint_states'] + list(FLOAT_TOPICS)}
+    with NodeProcess(domain, parameters={'publish_rate': 1000.0, 'marker_rate': 10.0,
+                                         **deep}) as node:
         time.sleep(2.0)
         recorder = _recorder(domain, path, '--duration', '10')
         time.sleep(2.5)  # rclpy's start-up (imports, init) is not the recording's cost

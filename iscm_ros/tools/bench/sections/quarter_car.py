@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-iscm-bench, quarter_car section (the ride library, issue 20): 10 s of ISO 8608 class C at 20 m/s with 1 kHz output.
+iscm-bench, quarter_car section (the ride library): 10 s of ISO 8608 C at 20 m/s, 1 kHz out.
 
 What ``iscm-ride --params-file config/quarter_car_iso.yaml --duration 10`` computes
 (static equilibrium, the run from rest, the history at t = k / 1000), timed in this
