@@ -29,6 +29,7 @@ import os
 import re
 import time
 
+from iscm_ros.entry_points import EXECUTABLES as ENTRY_POINTS
 from iscm_ros.tools.ros_env import random_domain_id
 import numpy as np
 import pytest
@@ -40,9 +41,8 @@ from std_msgs.msg import Float64
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-EXECUTABLES = ('iscm-bench', 'iscm-monitor', 'iscm-record', 'iscm-replay', 'iscm-ride',
-               'iscm-suspension',
-               'iscm-sweep', 'iscm-urdf', 'iscm_node', 'macpherson-urdf', 'macpherson_node')
+#: Every installed executable, as ``ros2 pkg executables`` lists them (sorted).
+EXECUTABLES = tuple(sorted(ENTRY_POINTS))
 
 
 def _ros2(domain, *args, timeout=40.0):
@@ -104,7 +104,17 @@ LAUNCHES = {
                       ('front_left', 'front_right', 'rear_left', 'rear_right')], []),
     'replay': (['replay.launch.py', 'namespace:=rig', 'rate_scale:=1.0'],
                ['/rig/drive_joint_states'], ['/rig/strut_length']),
+    # The plant closed by iscm-skyhook: its command proves the controller runs.
+    'ride skyhook': (['ride.launch.py', 'namespace:=car', 'controller:=skyhook',
+                      'publish_rate:=100.0'],
+                     ['/car/joint_states'], ['/car/body_velocity', '/car/strut_force_command']),
 }
+
+
+def test_every_launch_file_is_launched():
+    files = {name for name in os.listdir(os.path.join(REPO, 'launch'))
+             if name.endswith('.launch.py')}
+    assert files == {arguments[0] for arguments, _, _ in LAUNCHES.values()}
 
 
 @pytest.mark.parametrize('case', sorted(LAUNCHES))
@@ -218,8 +228,11 @@ def test_ros2_topic_hz_of_a_node_started_by_ros2_run():
         assert status == 0, run.output[-2000:]
 
 
-@pytest.mark.parametrize('executable', [name for name in EXECUTABLES
-                                        if not name.endswith('_node')])
+#: The executables that are ROS nodes (parameters by --ros-args, no --help of their own).
+NODES = ('iscm_node', 'macpherson_node', 'iscm-skyhook')
+
+
+@pytest.mark.parametrize('executable', [name for name in EXECUTABLES if name not in NODES])
 def test_ros2_run_of_every_tool(executable):
     result = run_ros2(random_domain_id(), ['run', 'iscm_ros', executable, '--help'])
     assert result.returncode == 0, result.stderr

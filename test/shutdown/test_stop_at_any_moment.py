@@ -59,7 +59,8 @@ LAUNCH_STOP_S = 20.0
 LAUNCH_WORKERS = 4
 #: The processes each launch file starts (with its default arguments).
 LAUNCH_PROCESSES = {'four_corners.launch.py': 4, 'front_axle.launch.py': 2,
-                    'iscm.launch.py': 1, 'macpherson.launch.py': 1, 'replay.launch.py': 2}
+                    'iscm.launch.py': 1, 'macpherson.launch.py': 1, 'replay.launch.py': 2,
+                    'ride.launch.py': 2}
 
 
 def _installed(name: str) -> str:
