@@ -18,7 +18,7 @@ iscm-ride: the MacPherson quarter car over a road -- static, modes, history, met
 Usage::
 
     iscm-ride --params-file FILE [--duration S] [--rate HZ] [--csv PATH] [--json]
-              [--plot PNG] [--frequency-response PNG]
+              [--plot PNG] [--frequency-response PNG] [--mcap PATH]
 
 Reads the ROS 2 parameter file of ``macpherson_node`` (the corner's ``hardpoints.*``,
 ``travel.*`` and the ride's ``quarter_car.*``, ``spring.*``, ``damper.*``, ``tyre.*``,
@@ -26,10 +26,13 @@ Reads the ROS 2 parameter file of ``macpherson_node`` (the corner's ``hardpoints
 :mod:`iscm_ros.ride` for ``--duration`` seconds, sampling at t = k / rate.  ``--csv``:
 one row per sample (header :data:`CSV_HEADER`, SI), written to a temporary file and
 renamed, so a failed run leaves none.  ``--plot``: the history (road, heave, travel,
-forces); ``--frequency-response``: body-acceleration and tyre-load transmissibility.
+forces); ``--frequency-response``: body-acceleration and tyre-load transmissibility;
+``--mcap``: the history as the topics macpherson_node publishes in road mode
+(:func:`write_mcap`).
 Prints a summary, as JSON with ``--json``.  Bad input exits with status 2 and one
 ``iscm-ride: error: ...`` line; a run that leaves the travel range (or a missing
-Matplotlib) with 1, naming the time and the travel.  ROS-free.
+Matplotlib) with 1, naming the time and the travel.  ROS-free but for ``--mcap`` (the
+node's sample rule, :func:`iscm_ros.node.macpherson_node.corner_sample`).
 """
 
 from __future__ import annotations
@@ -40,17 +43,13 @@ import math
 import sys
 from typing import Any, Optional, Sequence
 
-from iscm_ros.interface import MACPHERSON_NODE_NAME
-from iscm_ros.parameters import ConfigError, load_parameter_file
-from iscm_ros.ride import (build_ride_parameters, build_road, check_covers, HISTORY_FIELDS,
-                           QuarterCar, RideError, RideHistory, simulate, static_equilibrium,
-                           unknown_ride_parameters)
+from iscm_ros.ride import (check_covers, HISTORY_FIELDS, QuarterCar, RideError, RideHistory,
+                           simulate, static_equilibrium)
 from iscm_ros.ride.linear import linear_modes, ride_rate, wheel_rate
 from iscm_ros.ride.metrics import ride_metrics
-from iscm_ros.suspension import (build_corner_config, SuspensionError,
-                                 unknown_corner_parameters)
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
                                 write_csv_rows, write_output)
+from iscm_ros.tools.quarter_car_file import load_quarter_car
 
 PROG = 'iscm-ride'
 CSV_HEADER = ','.join(HISTORY_FIELDS)
@@ -75,22 +74,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--csv', metavar='PATH', help='write the time history (SI)')
     parser.add_argument('--json', action='store_true', help='print the summary as JSON (SI)')
     parser.add_argument('--plot', metavar='PNG', help='draw the time history')
+    parser.add_argument('--mcap', metavar='PATH',
+                        help="write the history as macpherson_node's road-mode topics (MCAP)")
     parser.add_argument('--frequency-response', metavar='PNG',
                         help='draw body-acceleration and tyre-load transmissibility')
     return parser
-
-
-def load_quarter_car(path: str) -> tuple[QuarterCar, Any, list[str]]:
-    """Read the corner and ride parameters of ``path``: the model, its road, warnings."""
-    try:
-        values = load_parameter_file(path, node_name=MACPHERSON_NODE_NAME)
-        corner = build_corner_config(values).corner
-        ride = build_ride_parameters(values)
-        road = build_road(ride.road)
-    except (ConfigError, SuspensionError) as error:
-        raise UsageError(str(error)) from None
-    warnings = unknown_corner_parameters(values) + unknown_ride_parameters(values)
-    return QuarterCar(corner, ride.quarter_car), road, warnings
 
 
 def check_options(args: argparse.Namespace) -> None:
@@ -142,6 +130,40 @@ def _figures() -> Any:
     return ride_figures
 
 
+def write_mcap(path: str, model: QuarterCar, history: RideHistory) -> int:
+    """
+    Write ``history`` as macpherson_node's road-mode ticks (stamps = the simulated times).
+
+    Per sample: ``joint_states`` (the node's joint names, positions and velocities) and a
+    Float64 per corner and ride topic, computed by the node's own sample rule from the
+    corner state at the sample's wheel travel moving at -strut_velocity / motion_ratio.
+    Returns the messages written.
+    """
+    import numpy as np
+
+    from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
+                                    MACPHERSON_RIDE_TOPICS)
+    from iscm_ros.node.macpherson_node import (corner_sample, JOINT_POSITION_FIELDS,
+                                               JOINT_VELOCITY_FIELDS)
+    from iscm_ros.tools.mcap_output import write_state_mcap
+
+    corner = model.corner
+    design_camber = corner.state_at_wheel_travel(0.0).camber_angle
+    samples = []
+    for travel, strut_velocity in zip(history.wheel_travel, history.strut_velocity):
+        state = corner.state_at_wheel_travel(float(travel))
+        samples.append(corner_sample(corner, design_camber, state,
+                                     -float(strut_velocity) / state.motion_ratio))
+    fields = type(samples[0])._fields
+    states = {name: np.array([sample[i] for sample in samples]) for i, name in
+              enumerate(fields)}
+    states.update({name: getattr(history, name) for name in MACPHERSON_RIDE_TOPICS})
+    return write_state_mcap(path, history.time, states,
+                            MACPHERSON_FLOAT_TOPICS + MACPHERSON_RIDE_TOPICS,
+                            MACPHERSON_JOINT_NAMES, JOINT_POSITION_FIELDS,
+                            JOINT_VELOCITY_FIELDS)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run a parsed ``iscm-ride`` command line; raise UsageError/ToolFailure."""
     check_options(args)
@@ -159,6 +181,8 @@ def run(args: argparse.Namespace) -> int:
     summary = build_summary(model, history)
     if args.csv:
         write_output(lambda path: write_csv_rows(path, CSV_HEADER, list(history)), args.csv)
+    if args.mcap:
+        write_output(lambda path: write_mcap(path, model, history), args.mcap)
     if args.plot:
         figures = _figures()
         write_output(lambda path: figures.plot_history(path, history, model), args.plot)

@@ -54,7 +54,7 @@ from iscm_ros.ride import QuarterCar
 from iscm_ros.ride.plant import RidePlant
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
                                 write_output)
-from iscm_ros.tools.ride import load_quarter_car
+from iscm_ros.tools.quarter_car_file import load_quarter_car
 import numpy as np
 
 PROG = 'iscm-ride-tradeoff'

@@ -155,3 +155,39 @@ def test_csv_road_longer_run_than_the_file_is_refused(tmp_path):
     status, _, err = ride('--params-file', config, '--duration', '2.0')
     assert status == 2
     assert err.startswith('iscm-ride: error: --duration = 2.0 s: the road ends at t = 1.0 s')
+
+
+def test_mcap_holds_the_road_mode_topics_of_the_csv_history(tmp_path):
+    """--mcap: read back by rosbags (its own CDR reader, the file's own definitions)."""
+    from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import get_typestore, Stores
+
+    status, _, err = ride('--params-file', BUMP, '--duration', '0.5', '--rate', '200',
+                          '--csv', str(tmp_path / 'ride.csv'), '--mcap',
+                          str(tmp_path / 'ride.mcap'))
+    assert status == 0, err
+    with open(tmp_path / 'ride.csv', newline='') as stream:
+        rows = list(csv.DictReader(stream))
+    with AnyReader([Path(tmp_path / 'ride.mcap')],
+                   default_typestore=get_typestore(Stores.EMPTY)) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        values = {}
+        for connection, log_time, raw in reader.messages():
+            message = reader.deserialize(raw, connection.msgtype)
+            values.setdefault(connection.topic, []).append((log_time, message))
+    assert topics['/joint_states'] == 'sensor_msgs/msg/JointState'
+    for topic in ('strut_length', 'strut_velocity', 'wheel_travel', 'camber_angle',
+                  'half_track', 'body_heave', 'body_velocity', 'body_acceleration',
+                  'tyre_force', 'strut_force', 'road_height'):
+        assert topics[f'/{topic}'] == 'std_msgs/msg/Float64'
+        got = values[f'/{topic}']
+        assert len(got) == len(rows), topic
+        for (log_time, message), row in zip(got, rows):
+            assert log_time == round(float(row['time']) * 1e9)
+            assert message.data == pytest.approx(float(row[topic]), abs=1e-9), topic
+    for (_, joints), row in zip(values['/joint_states'], rows):
+        assert list(joints.name) == ['lower_arm_joint', 'strut_top_joint', 'strut_joint']
+        assert joints.position[2] == pytest.approx(float(row['strut_length']), abs=1e-12)
+        assert joints.velocity[2] == pytest.approx(float(row['strut_velocity']), abs=1e-12)

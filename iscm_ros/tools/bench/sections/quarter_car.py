@@ -58,7 +58,7 @@ def default_ride_file() -> str:
 def measure_ride(settings: Optional[dict[str, Any]] = None) -> dict[str, Any]:
     """Time the ISO run (CPU and wall seconds, best of REPEATS) and count its steps."""
     from iscm_ros.ride import RideIntegrator, simulate
-    from iscm_ros.tools.ride import load_quarter_car
+    from iscm_ros.tools.quarter_car_file import load_quarter_car
 
     path = (settings or {}).get('ride_params_file') or default_ride_file()
     model, road, _ = load_quarter_car(path)
