@@ -47,6 +47,11 @@ DRIVE_QOS_DEPTH = 1
 #: Default JointState names: crank (theta2, revolute), slider (theta4, revolute),
 #: coupler (L3, prismatic).
 DEFAULT_JOINT_NAMES = ('crank_joint', 'slider_joint', 'coupler_joint')
+#: Index of each joint in iscm_node's ``joint_names`` and JointState arrays.
+CRANK_INDEX, SLIDER_INDEX, COUPLER_INDEX = range(3)
+#: Roles a followed ``drive.joint`` of iscm_node takes, each with its joint's index: the
+#: crank (its position is theta2: forward solve) or the coupler (L3: inverse solve).
+JOINT_ROLES = {'crank': CRANK_INDEX, 'coupler': COUPLER_INDEX}
 
 #: Node name of the MacPherson corner (and the key of its section in a parameter file).
 MACPHERSON_NODE_NAME = 'macpherson_node'
@@ -58,6 +63,12 @@ MACPHERSON_FLOAT_TOPICS = (
 #: Its default JointState names: lower arm (revolute at lower_arm_inboard), strut top
 #: (revolute at strut_top), strut (prismatic, strut_top -> strut_bottom).
 MACPHERSON_JOINT_NAMES = ('lower_arm_joint', 'strut_top_joint', 'strut_joint')
+#: Index of each joint in macpherson_node's ``joint_names`` and JointState arrays.
+LOWER_ARM_INDEX, STRUT_TOP_INDEX, STRUT_INDEX = range(3)
+#: Roles a followed ``drive.joint`` of macpherson_node takes, each with its joint's index:
+#: the lower arm (a ride-height sensor: forward solve) or the strut (a damper
+#: potentiometer: closed-form inverse).
+CORNER_JOINT_ROLES = {'lower_arm': LOWER_ARM_INDEX, 'strut': STRUT_INDEX}
 
 #: MechanismState fields of JointState position and velocity, in joint order.
 JOINT_POSITION_FIELDS = ('crank_angle', 'slider_angle', 'coupler_length')

@@ -27,7 +27,7 @@ row, so the node's drive subscription is made reliable with room for a second of
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from iscm_ros.interface import MACPHERSON_JOINT_NAMES
+from iscm_ros.interface import MACPHERSON_JOINT_NAMES, STRUT_INDEX
 from iscm_ros.tools.replay import lossless_drive_overrides
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
@@ -35,7 +35,7 @@ from launch.conditions import IfCondition, UnlessCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-STRUT_JOINT = MACPHERSON_JOINT_NAMES[2]
+STRUT_JOINT = MACPHERSON_JOINT_NAMES[STRUT_INDEX]
 
 
 def _corner_node(context):

@@ -43,7 +43,7 @@ from typing import NamedTuple, Optional, Sequence
 from iscm_ros.drives.estimator import RateEstimator
 from iscm_ros.drives.sample_gate import SampleGate, Verdict
 from iscm_ros.drives.timeout import input_age, InputAge
-from iscm_ros.parameters.drive import CORNER_JOINT_ROLES
+from iscm_ros.interface import CORNER_JOINT_ROLES
 from iscm_ros.suspension.corner import CornerState, MacPhersonCorner
 
 
@@ -73,7 +73,7 @@ class CornerDrive:
     """
     The joint_state drive of one macpherson_node.
 
-    ``role`` one of :data:`CORNER_JOINT_ROLES`; ``joint`` (``drive.joint``), ``timeout``,
+    ``role`` one of :data:`~iscm_ros.interface.CORNER_JOINT_ROLES`; ``joint`` (``drive.joint``), ``timeout``,
     ``cutoff_frequency`` and ``max_rate`` the ``drive.*`` parameters (``max_rate`` in
     rad/s for the lower arm, m/s for the strut); ``start_ns`` the node clock when the
     drive starts.
@@ -82,7 +82,7 @@ class CornerDrive:
     def __init__(self, corner: MacPhersonCorner, role: str, joint: str, timeout: float,
                  cutoff_frequency: float, max_rate: float, start_ns: int) -> None:
         if role not in CORNER_JOINT_ROLES:
-            raise ValueError(f'role = {role!r}: must be one of {CORNER_JOINT_ROLES!r}')
+            raise ValueError(f'role = {role!r}: must be one of {tuple(CORNER_JOINT_ROLES)!r}')
         self.role = role
         self.timeout = timeout
         self.start_ns = start_ns

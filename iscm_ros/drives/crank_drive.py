@@ -33,11 +33,11 @@ from typing import NamedTuple, Optional, Sequence
 from iscm_ros.drives.estimator import RateEstimator
 from iscm_ros.drives.sample_gate import SampleGate, Verdict
 from iscm_ros.drives.timeout import input_age, InputAge
+from iscm_ros.interface import JOINT_ROLES
 from iscm_ros.kinematics.closed_form import TWO_PI
 from iscm_ros.kinematics.geometry import Geometry
 from iscm_ros.kinematics.inverse import (crank_angle_from_coupler_length,
                                          crank_velocity_from_coupler_velocity)
-from iscm_ros.parameters.drive import JOINT_ROLES
 
 
 class CrankInput(NamedTuple):
@@ -66,7 +66,7 @@ class CrankDrive:
     """
     The joint_state drive of one iscm_node.
 
-    ``role`` is :func:`~iscm_ros.parameters.drive.drive_joint_role`'s answer;
+    ``role`` one of :data:`~iscm_ros.interface.JOINT_ROLES`;
     ``timeout``, ``cutoff_frequency``, ``max_rate`` and ``crank_side`` the ``drive.*``
     parameters; ``start_ns`` the node clock when the drive starts.
     """
@@ -75,7 +75,7 @@ class CrankDrive:
                  timeout: float, cutoff_frequency: float, max_rate: float,
                  start_ns: int) -> None:
         if role not in JOINT_ROLES:
-            raise ValueError(f'role = {role!r}: must be one of {JOINT_ROLES!r}')
+            raise ValueError(f'role = {role!r}: must be one of {tuple(JOINT_ROLES)!r}')
         self.role = role
         self.crank_side = crank_side
         self.timeout = timeout

@@ -44,7 +44,8 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from iscm_ros.interface import DEFAULT_JOINT_NAMES
+from iscm_ros.interface import (CORNER_JOINT_ROLES, CRANK_INDEX, DEFAULT_JOINT_NAMES,
+                                JOINT_ROLES)
 from iscm_ros.kinematics.inverse import CRANK_SIDES
 from iscm_ros.parameters.spec import not_blank, ParameterSpec, refusal
 
@@ -56,10 +57,6 @@ MAX_RATE = 1.0e9
 MAX_AMPLITUDE = 1.0e3
 #: As macpherson_node's shaker (iscm_ros.suspension.parameters.MAX_FREQUENCY).
 MAX_FREQUENCY = 1.0e3
-#: What :func:`drive_joint_role` returns: the joint is the input of a forward or an inverse solve.
-JOINT_ROLES = ('crank', 'coupler')
-#: macpherson_node's: the lower arm (forward solve) or the strut (inverse solve).
-CORNER_JOINT_ROLES = ('lower_arm', 'strut')
 
 
 def drive_parameters(modes: Sequence[str], joint: str, sine_unit: str,
@@ -105,8 +102,8 @@ def drive_parameters(modes: Sequence[str], joint: str, sine_unit: str,
 
 
 #: iscm_node: clock (default), oscillate, joint_state on the crank or the coupler joint.
-ISCM_DRIVE_PARAMETERS = drive_parameters(DRIVE_MODES, DEFAULT_JOINT_NAMES[0], 'rad', 0.5,
-                                         crank_side=True)
+ISCM_DRIVE_PARAMETERS = drive_parameters(DRIVE_MODES, DEFAULT_JOINT_NAMES[CRANK_INDEX], 'rad',
+                                         0.5, crank_side=True)
 
 
 def _joint_role(joint: str, *choices: tuple[str, str, str]) -> str:
@@ -124,8 +121,8 @@ def drive_joint_role(joint: str, crank_joint: str, coupler_joint: str) -> str:
 
     'crank': the position is theta2 (forward solve); 'coupler': it is L3 (inverse solve).
     """
-    return _joint_role(joint, (JOINT_ROLES[0], 'crank', crank_joint),
-                       (JOINT_ROLES[1], 'coupler', coupler_joint))
+    crank, coupler = JOINT_ROLES
+    return _joint_role(joint, (crank, 'crank', crank_joint), (coupler, 'coupler', coupler_joint))
 
 
 def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str:
@@ -134,5 +131,6 @@ def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str
 
     'lower_arm': the position is lower_arm_angle (forward); 'strut': strut_length (inverse).
     """
-    return _joint_role(joint, (CORNER_JOINT_ROLES[0], 'lower-arm', lower_arm_joint),
-                       (CORNER_JOINT_ROLES[1], 'strut', strut_joint))
+    lower_arm, strut = CORNER_JOINT_ROLES
+    return _joint_role(joint, (lower_arm, 'lower-arm', lower_arm_joint),
+                       (strut, 'strut', strut_joint))

@@ -33,7 +33,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Optional
 
-from iscm_ros.interface import DEFAULT_JOINT_NAMES, EXECUTORS, MAX_PUBLISH_RATE
+from iscm_ros.interface import (COUPLER_INDEX, CRANK_INDEX, DEFAULT_JOINT_NAMES, EXECUTORS,
+                                MAX_PUBLISH_RATE)
 from iscm_ros.kinematics.geometry import (ASSEMBLY_BRANCHES, check_length, check_slider_offset,
                                           Geometry, GeometryError, MAX_LENGTH, MIN_LENGTH,
                                           MIN_SLIDER_OFFSET)
@@ -187,7 +188,8 @@ def build_config(values: Mapping[str, Any]) -> NodeConfig:
              if name.startswith(DRIVE_PREFIX)}
     role = None
     if drive['mode'] == 'joint_state':
-        role = drive_joint_role(drive['joint'], joint_names[0], joint_names[2])
+        role = drive_joint_role(drive['joint'], joint_names[CRANK_INDEX],
+                                joint_names[COUPLER_INDEX])
     return NodeConfig(
         geometry=geometry,
         joint_names=joint_names,

@@ -52,13 +52,13 @@ import sys
 import time
 from typing import Any, Optional, Sequence, Union
 
-from iscm_ros.interface import DRIVE_TOPIC, MACPHERSON_JOINT_NAMES
+from iscm_ros.interface import DRIVE_TOPIC, MACPHERSON_JOINT_NAMES, STRUT_INDEX
 from iscm_ros.tools.cli import EXIT_OK, EXIT_USAGE, one_line, OneLineParser, UsageError
 from iscm_ros.tools.recording import read_recording, Recording, RecordingError, replay_rows
 
 PROG = 'iscm-replay'
 #: The joint a recording drives unless ``--joint`` says otherwise: macpherson_node's strut.
-DEFAULT_JOINT = MACPHERSON_JOINT_NAMES[2]
+DEFAULT_JOINT = MACPHERSON_JOINT_NAMES[STRUT_INDEX]
 #: History depth of the replay's publisher (reliable, volatile: rclpy's default profile).
 QOS_DEPTH = 10
 DEFAULT_WAIT_S = 10.0

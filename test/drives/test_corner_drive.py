@@ -24,8 +24,7 @@ import math
 
 from iscm_ros.drives import Level, Refusal
 from iscm_ros.drives.corner_drive import CornerDrive
-from iscm_ros.interface import MACPHERSON_JOINT_NAMES
-from iscm_ros.parameters.drive import CORNER_JOINT_ROLES
+from iscm_ros.interface import CORNER_JOINT_ROLES, MACPHERSON_JOINT_NAMES
 from iscm_ros.parameters.macpherson_node import build_config
 import numpy as np
 import pytest
