@@ -73,10 +73,10 @@ class CornerDrive:
     """
     The joint_state drive of one macpherson_node.
 
-    ``role`` one of :data:`~iscm_ros.interface.CORNER_JOINT_ROLES`; ``joint`` (``drive.joint``), ``timeout``,
-    ``cutoff_frequency`` and ``max_rate`` the ``drive.*`` parameters (``max_rate`` in
-    rad/s for the lower arm, m/s for the strut); ``start_ns`` the node clock when the
-    drive starts.
+    ``role`` one of :data:`~iscm_ros.interface.CORNER_JOINT_ROLES`; ``joint``
+    (``drive.joint``), ``timeout``, ``cutoff_frequency`` and ``max_rate`` the ``drive.*``
+    parameters (``max_rate`` in rad/s for the lower arm, m/s for the strut); ``start_ns``
+    the node clock when the drive starts.
     """
 
     def __init__(self, corner: MacPhersonCorner, role: str, joint: str, timeout: float,

@@ -132,8 +132,8 @@ def test_imports_go_only_downwards(path):
      'iscm_ros.parameters.spec (parameters) imports iscm_ros.node (node): '
      'node is above parameters'),
     ('from . import corner', 'iscm_ros.kinematics', True, None),
-    ('from .. import tools', 'iscm_ros.node.runtime', False,
-     'iscm_ros.node.runtime (node) imports iscm_ros.tools (tools): tools is above node'),
+    ('from .. import tools', 'iscm_ros.node.example', False,
+     'iscm_ros.node.example (node) imports iscm_ros.tools (tools): tools is above node'),
     ('import importlib\nimportlib.import_module("iscm_ros.tools.cli")',
      'iscm_ros.suspension.corner', False,
      'iscm_ros.suspension.corner (suspension) imports iscm_ros.tools.cli (tools): '
@@ -142,10 +142,15 @@ def test_imports_go_only_downwards(path):
      'iscm_ros.interface (the shared base) imports iscm_ros.kinematics (kinematics)'),
     ('from iscm_ros.interface import NODE_NAME\nfrom iscm_ros import kinematics',
      'iscm_ros.suspension.corner', False, None),
-    ('from iscm_ros.node import diagnostics', 'iscm_ros.node.managed', False, None),
+    ('from iscm_ros.node import diagnostics', 'iscm_ros.node.example', False, None),
     ('import math', 'iscm_ros.gadgets.thing', False,
      "iscm_ros.gadgets.thing is in no layer: add 'gadgets' to the order"),
 ])
 def test_the_check_names_the_pair(source, module, is_package, expected):
-    """The check itself: an upward import anywhere is found and named, the rest pass."""
+    """
+    The check itself: an upward import anywhere is found and named, the rest pass.
+
+    The modules checked are made up (``iscm_ros.node.example``): a real node module named
+    here would count as reached by this ROS-free test (test_ros_marker).
+    """
     assert violations(source, module, is_package) == ([] if expected is None else [expected])
