@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Health of iscm_node as a ``diagnostic_msgs/DiagnosticStatus``.
+Health of the package's nodes as a ``diagnostic_msgs/DiagnosticStatus``.
 
 :class:`RateMonitor` records the node-clock time of every published tick
 (and of every guarded, i.e. suppressed, sample) in fixed-size ring buffers:
@@ -28,8 +28,9 @@ rates still have samples):
 * period jitter = |t_i - t_(i-1) - T|: its median, 99th percentile and
   maximum over the window.
 
-:func:`build_status` turns these and the last published state into a level.
-Thresholds, checked in this order (the first ERROR wins, WARN reasons add up):
+:func:`build_status` (iscm_node) and :func:`build_corner_status` (macpherson_node) turn
+these and the last published sample into a level.  iscm_node's thresholds, checked in this
+order (the first ERROR wins, WARN reasons add up):
 
 =====  ==================================================================
 level  condition
@@ -44,8 +45,9 @@ OK     otherwise
 
 The coupler margins to its true limits are reported, not judged: L3 reaches
 both limits every revolution (at theta2 = 0 and pi), so a "near a limit"
-warning would fire twice per turn.  Right after a change of publish_rate
-the window mixes the two rates and may WARN for one window.
+warning would fire twice per turn.  macpherson_node has the same rate checks, and
+ERROR when its last wheel_travel lies outside the travel range.  Right after a change of
+publish_rate the window mixes the two rates and may WARN for one window.
 
 A node following ``drive_joint_states`` (``drive.mode`` joint_state) has no timer
 to keep a rate: :func:`build_status` given its :func:`drive_health` judges the age of
@@ -63,7 +65,7 @@ except for the message types.
 from __future__ import annotations
 
 import math
-from typing import Mapping, NamedTuple, Optional, Sequence
+from typing import Mapping, NamedTuple, Optional, Sequence, TYPE_CHECKING
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -71,7 +73,11 @@ from iscm_ros.drives.sample_gate import Refusal
 from iscm_ros.drives.timeout import InputAge, Level
 from iscm_ros.kinematics import MechanismState
 from iscm_ros.parameters import NodeConfig
+from iscm_ros.parameters.macpherson_node import MacPhersonConfig
 import numpy as np
+
+if TYPE_CHECKING:  # the sample type is the node's; the status reads its wheel_travel
+    from iscm_ros.node.macpherson_node import CornerSample
 
 WARN_RATE_FRACTION = 0.95
 ERROR_RATE_FRACTION = 0.50
@@ -233,12 +239,61 @@ def _format(value: float, scale: float = 1.0, digits: int = 6) -> str:
     return f'{value * scale:.{digits}g}'
 
 
+def _judge_rate(stats: RateStats, rate: float,
+                drive: Optional[DriveHealth]) -> tuple[list[str], list[str]]:
+    """Return the (errors, warnings) of the rate, or of the drive input's age when driven."""
+    achieved = stats.achieved_rate
+    errors, warnings = [], []
+    if drive is not None:
+        if drive.level == Level.ERROR:
+            errors.append(drive.message)
+        elif drive.level == Level.WARN:
+            warnings.append(drive.message)
+    elif stats.samples == 0:
+        errors.append(f'no sample published in the last {stats.window:.3g} s')
+    elif achieved < ERROR_RATE_FRACTION * rate:
+        errors.append(f'rate {achieved:.4g} Hz < {ERROR_RATE_FRACTION:.0%} of '
+                      f'publish_rate {rate:.4g} Hz')
+    elif achieved < WARN_RATE_FRACTION * rate:
+        warnings.append(f'rate {achieved:.4g} Hz < {WARN_RATE_FRACTION:.0%} of '
+                        f'publish_rate {rate:.4g} Hz')
+    return errors, warnings
+
+
+def _status(name: str, hardware_id: str, stats: RateStats, errors: list[str],
+            warnings: list[str], values: list[tuple[str, str]],
+            lifecycle_state: Optional[str], drive: Optional[DriveHealth]) -> DiagnosticStatus:
+    """Return the status: the guarded samples' warning, the level, the message, the values."""
+    if stats.guarded:
+        warnings.append(f'{stats.guarded} guarded sample(s) in the last {stats.window:.3g} s')
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id)
+    if errors:
+        status.level = ERROR
+        status.message = '; '.join(errors + warnings)
+    elif warnings:
+        status.level = WARN
+        status.message = '; '.join(warnings)
+    elif drive is not None:
+        status.level = OK
+        status.message = (f'following the drive at {stats.achieved_rate:.4g} Hz; '
+                          f'{drive.message}')
+    else:
+        status.level = OK
+        status.message = f'publishing at {stats.achieved_rate:.4g} Hz'
+    if drive is not None:
+        values += drive.values
+    if lifecycle_state is not None:
+        values.append((LIFECYCLE_STATE_KEY, lifecycle_state))
+    status.values = [KeyValue(key=key, value=value) for key, value in values]
+    return status
+
+
 def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: RateStats,
                  guarded_samples: int, state: Optional[MechanismState],
                  lifecycle_state: Optional[str] = None,
                  drive: Optional[DriveHealth] = None) -> DiagnosticStatus:
     """
-    Judge the health of the node (thresholds in the module docstring).
+    Judge the health of iscm_node (thresholds in the module docstring).
 
     Parameters
     ----------
@@ -265,21 +320,7 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
     geometry = config.geometry
     rate = config.publish_rate
     achieved = rate_stats.achieved_rate
-    errors = []
-    warnings = []
-    if drive is not None:
-        if drive.level == Level.ERROR:
-            errors.append(drive.message)
-        elif drive.level == Level.WARN:
-            warnings.append(drive.message)
-    elif rate_stats.samples == 0:
-        errors.append(f'no sample published in the last {rate_stats.window:.3g} s')
-    elif achieved < ERROR_RATE_FRACTION * rate:
-        errors.append(f'rate {achieved:.4g} Hz < {ERROR_RATE_FRACTION:.0%} of '
-                      f'publish_rate {rate:.4g} Hz')
-    elif achieved < WARN_RATE_FRACTION * rate:
-        warnings.append(f'rate {achieved:.4g} Hz < {WARN_RATE_FRACTION:.0%} of '
-                        f'publish_rate {rate:.4g} Hz')
+    errors, warnings = _judge_rate(rate_stats, rate, drive)
     margin_min = margin_max = math.nan
     if state is not None:
         margin_min = state.coupler_length - geometry.min_coupler_length
@@ -289,25 +330,6 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
             errors.append(f'coupler_length {state.coupler_length:.9g} m outside its limits '
                           f'[{geometry.min_coupler_length:.9g}, '
                           f'{geometry.max_coupler_length:.9g}] m')
-    if rate_stats.guarded:
-        warnings.append(f'{rate_stats.guarded} guarded sample(s) in the last '
-                        f'{rate_stats.window:.3g} s')
-
-    status = DiagnosticStatus()
-    status.name = name
-    status.hardware_id = hardware_id
-    if errors:
-        status.level = ERROR
-        status.message = '; '.join(errors + warnings)
-    elif warnings:
-        status.level = WARN
-        status.message = '; '.join(warnings)
-    elif drive is not None:
-        status.level = OK
-        status.message = f'following the drive at {achieved:.4g} Hz; {drive.message}'
-    else:
-        status.level = OK
-        status.message = f'publishing at {achieved:.4g} Hz'
     values = [
         ('achieved rate [Hz]', _format(achieved)),
         ('publish_rate [Hz]', _format(rate)),
@@ -330,12 +352,55 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
         ('slider_offset [m]', repr(geometry.slider_offset)),
         ('assembly_branch', geometry.assembly_branch),
     ]
-    if drive is not None:
-        values += drive.values
-    if lifecycle_state is not None:
-        values.append((LIFECYCLE_STATE_KEY, lifecycle_state))
-    status.values = [KeyValue(key=key, value=value) for key, value in values]
-    return status
+    return _status(name, hardware_id, rate_stats, errors, warnings, values, lifecycle_state,
+                   drive)
+
+
+def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
+                        stats: RateStats, guarded_samples: int,
+                        sample: Optional[CornerSample],
+                        lifecycle_state: Optional[str] = None,
+                        drive: Optional[DriveHealth] = None) -> DiagnosticStatus:
+    """
+    Judge the health of macpherson_node: the rate (or drive) as :func:`build_status`.
+
+    ERROR when the last wheel travel lies outside the travel range.  Reports the travel
+    margins and the design values, and a managed node's ``lifecycle_state`` ('active';
+    None for an unmanaged node).  A node following ``drive_joint_states`` gives its
+    ``drive`` (:func:`drive_health`): the input's age is judged instead of the rate (WARN
+    past ``drive.timeout``, ERROR past 3 times it) and the drive's values (joint, age,
+    accepted and refused counts) are added.
+    """
+    corner = config.corner
+    rate = config.publish_rate
+    errors, warnings = _judge_rate(stats, rate, drive)
+    rebound_limit, bump_limit = corner.wheel_travel_range
+    travel = math.nan if sample is None else sample.wheel_travel
+    if not math.isnan(travel) and not rebound_limit <= travel <= bump_limit:
+        errors.append(f'wheel_travel {travel:.9g} m outside the travel range '
+                      f'[{rebound_limit:.9g}, {bump_limit:.9g}] m')
+    design = corner.state(0.0)
+    values = [
+        ('achieved rate [Hz]', _format(stats.achieved_rate)),
+        ('publish_rate [Hz]', _format(rate)),
+        ('period jitter p99 [ms]', _format(stats.jitter_p99, 1e3, 4)),
+        ('period jitter max [ms]', _format(stats.jitter_max, 1e3, 4)),
+        ('guarded samples in window', str(stats.guarded)),
+        ('guarded samples total', str(guarded_samples)),
+        ('wheel_travel [m]', _format(travel, digits=9)),
+        ('travel margin to bump [m]', _format(bump_limit - travel, digits=9)),
+        ('travel margin to rebound [m]', _format(travel - rebound_limit, digits=9)),
+        ('side', corner.hardpoints.side),
+        ('ground_length L1 [m]', repr(corner.ground_length)),
+        ('crank_length L2 [m]', repr(corner.crank_length)),
+        ('slider_offset L4 [m]', repr(corner.slider_offset)),
+        ('assembly_branch', corner.assembly_branch),
+    ] + [(f'design {field} [{unit}]', _format(getattr(design, field), digits=9))
+         for field, unit in (
+        ('strut_length', 'm'), ('motion_ratio', '-'), ('camber_angle', 'rad'),
+        ('camber_gain', 'rad/m'), ('half_track', 'm'), ('roll_center_height', 'm'),
+        ('kingpin_inclination', 'rad'), ('scrub_radius', 'm'))]
+    return _status(name, hardware_id, stats, errors, warnings, values, lifecycle_state, drive)
 
 
 def idle_status(name: str, hardware_id: str, lifecycle_state: str,

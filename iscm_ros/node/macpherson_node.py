@@ -29,7 +29,7 @@ arm's outer end rises: about +x (ISO 8855, forward) on a left corner, about -x o
 one.  Their velocities follow from the wheel-travel rate by the chain rule: the strut turns
 with the knuckle, at -camber_gain per metre of travel, and shortens at motion_ratio.
 
-With ``managed:=true`` it is a managed (lifecycle) node, with iscm_node's transitions
+With ``managed:=true`` it is a managed (lifecycle) node, through the node skeleton
 (:class:`~iscm_ros.node.managed.ManagedNode`): configure validates the parameters in
 force and creates the state and marker publishers; activate starts the tick timer;
 deactivate stops it; cleanup, shutdown and error processing release the publishers, the
@@ -54,32 +54,23 @@ from __future__ import annotations
 
 import math
 import sys
-from typing import Any, NamedTuple, Optional
+from typing import NamedTuple, Optional
 
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from iscm_ros.drives import sine_motion_at_phase
 from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult
-from iscm_ros.drives.timeout import Level
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME
-from iscm_ros.kinematics import CrankTimeline, TickClock
-from iscm_ros.node.diagnostics import (build_diagnostic_array, DriveHealth, ERROR_RATE_FRACTION,
-                                       idle_status, LIFECYCLE_STATE_KEY, RateStats,
-                                       WARN_RATE_FRACTION)
-from iscm_ros.node.drive_input import DriveInput, is_qos_override
+from iscm_ros.kinematics.closed_form import TWO_PI
+from iscm_ros.node.diagnostics import build_corner_status
 from iscm_ros.node.macpherson_markers import MacPhersonMarkers
-from iscm_ros.node.managed import ManagedNode
+from iscm_ros.node.managed import ManagedNode, Unpublishable
 from iscm_ros.node.runtime import run
-from iscm_ros.parameters import ConfigError
-from iscm_ros.parameters.macpherson_node import (build_config, DRIVE_LIMIT_PARAMETERS,
-                                                 MacPhersonConfig, PARAMETERS, plain, SPECS,
-                                                 unknown_parameter_warnings)
+from iscm_ros.node.state_publisher import StateLayout
+from iscm_ros.parameters.macpherson_node import MacPhersonConfig, SPECS, TABLE
 from iscm_ros.suspension import CornerState, MacPhersonCorner, SuspensionError
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 
 #: A solve whose wheel travel misses the shaker's by more than this [m] is never published.
 TRAVEL_TOLERANCE = 1e-12
-TWO_PI = 2.0 * math.pi
 
 
 class CornerSample(NamedTuple):
@@ -127,152 +118,77 @@ def is_publishable(sample: CornerSample, wheel_travel: float) -> bool:
         abs(sample.wheel_travel - wheel_travel) <= TRAVEL_TOLERANCE)
 
 
-def _format(value: float, digits: int = 9) -> str:
-    return 'n/a' if math.isnan(value) else f'{value:.{digits}g}'
-
-
-def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
-                        stats: RateStats, guarded_samples: int,
-                        sample: Optional[CornerSample],
-                        lifecycle_state: Optional[str] = None,
-                        drive: Optional[DriveHealth] = None) -> DiagnosticStatus:
-    """
-    Judge the health of the node: ERROR without samples or below 50 % of the rate.
-
-    WARN below 95 % or with guarded samples in the window (the thresholds of
-    :mod:`iscm_ros.node.diagnostics`); ERROR when the last wheel travel lies outside
-    the travel range.  Reports the travel margins and the design values, and a managed
-    node's ``lifecycle_state`` ('active'; None for an unmanaged node).  A node following
-    ``drive_joint_states`` gives its ``drive``
-    (:func:`~iscm_ros.node.diagnostics.drive_health`): the input's age is judged instead
-    of the rate (WARN past ``drive.timeout``, ERROR past 3 times it) and the drive's
-    values (joint, age, accepted and refused counts) are added.
-    """
-    corner = config.corner
-    rate = config.publish_rate
-    errors, warnings = [], []
-    if drive is not None:
-        if drive.level == Level.ERROR:
-            errors.append(drive.message)
-        elif drive.level == Level.WARN:
-            warnings.append(drive.message)
-    elif stats.samples == 0:
-        errors.append(f'no sample published in the last {stats.window:.3g} s')
-    elif stats.achieved_rate < ERROR_RATE_FRACTION * rate:
-        errors.append(f'rate {stats.achieved_rate:.4g} Hz < {ERROR_RATE_FRACTION:.0%} of '
-                      f'publish_rate {rate:.4g} Hz')
-    elif stats.achieved_rate < WARN_RATE_FRACTION * rate:
-        warnings.append(f'rate {stats.achieved_rate:.4g} Hz < {WARN_RATE_FRACTION:.0%} of '
-                        f'publish_rate {rate:.4g} Hz')
-    rebound_limit, bump_limit = corner.wheel_travel_range
-    travel = math.nan if sample is None else sample.wheel_travel
-    if not math.isnan(travel) and not rebound_limit <= travel <= bump_limit:
-        errors.append(f'wheel_travel {travel:.9g} m outside the travel range '
-                      f'[{rebound_limit:.9g}, {bump_limit:.9g}] m')
-    if stats.guarded:
-        warnings.append(f'{stats.guarded} guarded sample(s) in the last {stats.window:.3g} s')
-    status = DiagnosticStatus(name=name, hardware_id=hardware_id)
-    if errors:
-        status.level, status.message = DiagnosticStatus.ERROR, '; '.join(errors + warnings)
-    elif warnings:
-        status.level, status.message = DiagnosticStatus.WARN, '; '.join(warnings)
-    elif drive is not None:
-        status.level = DiagnosticStatus.OK
-        status.message = f'following the drive at {stats.achieved_rate:.4g} Hz; {drive.message}'
-    else:
-        status.level = DiagnosticStatus.OK
-        status.message = f'publishing at {stats.achieved_rate:.4g} Hz'
-    design = corner.state(0.0)
-    values = [
-        ('achieved rate [Hz]', _format(stats.achieved_rate, 6)),
-        ('publish_rate [Hz]', _format(rate, 6)),
-        ('period jitter p99 [ms]', _format(stats.jitter_p99 * 1e3, 4)),
-        ('period jitter max [ms]', _format(stats.jitter_max * 1e3, 4)),
-        ('guarded samples in window', str(stats.guarded)),
-        ('guarded samples total', str(guarded_samples)),
-        ('wheel_travel [m]', _format(travel)),
-        ('travel margin to bump [m]', _format(bump_limit - travel)),
-        ('travel margin to rebound [m]', _format(travel - rebound_limit)),
-        ('side', corner.hardpoints.side),
-        ('ground_length L1 [m]', repr(corner.ground_length)),
-        ('crank_length L2 [m]', repr(corner.crank_length)),
-        ('slider_offset L4 [m]', repr(corner.slider_offset)),
-        ('assembly_branch', corner.assembly_branch),
-    ] + [(f'design {field} [{unit}]', _format(getattr(design, field))) for field, unit in (
-        ('strut_length', 'm'), ('motion_ratio', '-'), ('camber_angle', 'rad'),
-        ('camber_gain', 'rad/m'), ('half_track', 'm'), ('roll_center_height', 'm'),
-        ('kingpin_inclination', 'rad'), ('scrub_radius', 'm'))]
-    if drive is not None:
-        values += drive.values
-    if lifecycle_state is not None:
-        values.append((LIFECYCLE_STATE_KEY, lifecycle_state))
-    status.values = [KeyValue(key=key, value=value) for key, value in values]
-    return status
-
-
 class MacPhersonNode(ManagedNode, Node):
     """
     Publishes joint_states and the Float64 outputs of one MacPherson corner.
 
     A plain Node unless the read-only parameter ``managed`` is true: only then does it
-    initialise its lifecycle part (state machine and ``~/change_state`` services).
+    initialise its lifecycle part (state machine and ``~/change_state`` services).  Its
+    parts of the node skeleton (:mod:`iscm_ros.node.managed`) are below.
     """
 
-    def __init__(self, **kwargs: Any) -> None:
-        self._last_sample: Optional[CornerSample] = None
-        self._validated: Optional[MacPhersonConfig] = None
-        self._start_node(MACPHERSON_NODE_NAME, SPECS, PARAMETERS, build_config,
-                         unknown_parameter_warnings, **kwargs)
+    table = TABLE
+    layout = StateLayout(CornerSample._fields, JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS,
+                         MACPHERSON_FLOAT_TOPICS, FLOAT_TOPIC_ORDERS)
+    status_builder = staticmethod(build_corner_status)
+    diagnostics_name = 'corner kinematics'
+    motion_name = 'shaker'
 
-    @property
-    def config(self) -> Optional[MacPhersonConfig]:
-        """Return the parameter set in force (None while a managed node is unconfigured)."""
-        return self._config
-
-    # --- outputs: what configure creates and cleanup releases -----------------------------
-    def _create_outputs(self, config: MacPhersonConfig) -> None:
-        # Every publisher made from here on is an output (StatePublisher keeps only their
-        # publish methods): cleanup destroys them all, also after a failure half-way.
-        self._publishers_before_outputs = set(self.publishers)
-        self._config = config
-        # The shaker's phase 2 pi f t as a crank angle: anchored, never integrated.  The
-        # joint_state drive has no timeline.
-        self._timeline = None if config.joint_drive.mode == 'joint_state' else CrankTimeline(
-            0.0, TWO_PI * config.drive.frequency, 0.0)
-        self._ticks = None if self._timeline is None else TickClock(self._timeline,
-                                                                    self._use_sim_time)
+    # --- parts ----------------------------------------------------------------------------
+    def _prepare(self, config: MacPhersonConfig) -> None:
         self._design_camber = config.corner.state(0.0).camber_angle
-        self._last_sample = None
-        self._ticks_to_markers = 1
-        self._state_publisher = self._create_state_publisher(
-            CornerSample._fields, config.joint_names, JOINT_POSITION_FIELDS,
-            JOINT_VELOCITY_FIELDS, MACPHERSON_FLOAT_TOPICS, FLOAT_TOPIC_ORDERS)
-        self._markers = MacPhersonMarkers(config.corner, config.frame_id)
-        self._marker_publisher = self._create_marker_publisher()
-        self.get_logger().info(self._describe())
 
-    def _start_ticks(self) -> None:
-        """Start publishing: the tick timer, or (joint_state) the drive subscription."""
-        config = self._config
+    def _timeline_motion(self, config: MacPhersonConfig) -> tuple[float, float, float]:
+        # The shaker's phase 2 pi f t as a crank angle.
+        return 0.0, TWO_PI * config.drive.frequency, 0.0
+
+    def _create_markers(self, config: MacPhersonConfig) -> MacPhersonMarkers:
+        return MacPhersonMarkers(config.corner, config.frame_id)
+
+    def _create_drive(self, config: MacPhersonConfig, start_ns: int) -> CornerDrive:
         follow = config.joint_drive
-        if follow.mode != 'joint_state':
-            self._start_timer(1.0 / config.publish_rate, self._tick)
-            return
-        corner_drive = CornerDrive(config.corner, follow.role, follow.joint, follow.timeout,
-                                   follow.cutoff_frequency, follow.max_rate,
-                                   start_ns=self.get_clock().now().nanoseconds)
-        self._drive_input = DriveInput(self, corner_drive, self._follow)
+        return CornerDrive(config.corner, follow.role, follow.joint, follow.timeout,
+                           follow.cutoff_frequency, follow.max_rate, start_ns=start_ns)
 
-    # --- lifecycle hooks (managed only; the transitions are ManagedNode's) -----------------
-    def _config_in_force(self) -> MacPhersonConfig:
-        return build_config(self._values_in_force())
+    def _solve_tick(self, now_ns: int, motion: tuple[float, float, float]) -> CornerSample:
+        config = self._config
+        drive = config.drive
+        phase, phase_rate, _ = motion
+        travel, travel_velocity, _ = sine_motion_at_phase(drive.offset, drive.amplitude,
+                                                          phase_rate, phase)
+        sample = None
+        try:
+            state = config.corner.state_at_wheel_travel(travel)
+            sample = corner_sample(config.corner, self._design_camber, state, travel_velocity)
+        except (ArithmeticError, SuspensionError):  # what is_publishable would refuse, raised
+            pass
+        if sample is None or not is_publishable(sample, travel):
+            raise Unpublishable(sample, f' at wheel_travel {travel!r} m')
+        return sample
 
-    def _resume(self) -> None:
-        if self._ticks is not None:
-            # Carry the state of the last sample to now: no jump over the pause.
-            self._ticks.resume(self.get_clock().now().nanoseconds)
-        self._rate_monitor.reset()
-        self._start_ticks()
+    def _solve_input(self, result: CornerDriveResult) -> tuple[int, CornerSample, int]:
+        accepted = result.corner
+        corner, state = self._config.corner, accepted.state
+        velocity = accepted.lower_arm_velocity
+        travel_velocity = 0.0 if velocity is None else velocity * corner.wheel_travel_rate(
+            state.lower_arm_angle)
+        sample = corner_sample(corner, self._design_camber, state, travel_velocity)
+        if not is_publishable(sample, state.wheel_travel):
+            raise Unpublishable(sample)
+        # The positions only, until the rate is known.
+        return accepted.stamp_ns, sample, 0 if velocity is None else 2
+
+    def _reconfigure(self, old: MacPhersonConfig, changed: set[str]) -> None:
+        config = self._config
+        corner = config.corner
+        if (corner.hardpoints, corner.travel) != (old.corner.hardpoints, old.corner.travel):
+            self._markers = self._create_markers(config)
+            self._prepare(config)
+            self._ticks_to_markers = 1
+            if self._drive_input is not None:
+                self._drive_input.drive.set_corner(corner)
+        if self._timeline is not None and config.drive.frequency != old.drive.frequency:
+            self._reanchor(velocity=TWO_PI * config.drive.frequency)
 
     def _describe(self) -> str:
         config = self._config
@@ -292,142 +208,6 @@ class MacPhersonNode(ManagedNode, Node):
                 f'[{corner.wheel_travel_range[0]:.6g}, {corner.wheel_travel_range[1]:.6g}] m, '
                 f'strut_length [{corner.strut_length_range[0]:.6g}, '
                 f'{corner.strut_length_range[1]:.6g}] m; {motion}')
-
-    # --- parameters -----------------------------------------------------------------------
-    def _values_in_force(self) -> dict[str, Any]:
-        return {name: plain(self.get_parameter(name).value) for name in SPECS}
-
-    def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        # rclpy declares (and checks) its own qos_overrides.* when a publisher is made.
-        parameters = [p for p in parameters if not is_qos_override(p.name)]
-        if not parameters:
-            return SetParametersResult(successful=True)
-        self._validated = None
-        values = self._values_in_force()
-        values.update({parameter.name: parameter.value for parameter in parameters})
-        try:
-            # Kept for _apply_parameters: the corner's range search is the costly part.
-            self._validated = build_config(values)
-        except ConfigError as error:
-            for parameter in parameters:
-                # rclpy already copied the refused value's type into the (dynamically typed)
-                # descriptor: give it back the type of the value in force.
-                self.set_descriptor(parameter.name, self.describe_parameter(parameter.name))
-            return SetParametersResult(successful=False, reason=str(error))
-        return SetParametersResult(successful=True)
-
-    def _apply_parameters(self, parameters: list[Parameter]) -> None:
-        changed = {p.name for p in parameters if not is_qos_override(p.name)}
-        if not changed:
-            return  # rclpy's qos_overrides.*, declared while creating a publisher
-        # rclpy applies exactly the set _validate_parameters has just accepted.
-        validated, self._validated = self._validated, None
-        old = self._config
-        if old is None:
-            return  # a managed node, unconfigured: configure reads the values in force
-        self._config = validated or build_config(self._values_in_force())
-        corner = self._config.corner
-        if (corner.hardpoints, corner.travel) != (old.corner.hardpoints, old.corner.travel):
-            self._markers = MacPhersonMarkers(corner, self._config.frame_id)
-            self._design_camber = corner.state(0.0).camber_angle
-            self._ticks_to_markers = 1
-            if self._drive_input is not None:
-                self._drive_input.drive.set_corner(corner)
-        follow = self._config.joint_drive
-        if self._drive_input is not None and changed & set(DRIVE_LIMIT_PARAMETERS):
-            self._drive_input.drive.set_limits(follow.timeout, follow.cutoff_frequency,
-                                               follow.max_rate)
-        if self._timeline is not None and self._config.drive.frequency != old.drive.frequency:
-            # Re-anchor now: the phase stays continuous, the new frequency applies from here.
-            # Inactive, the shaker is frozen at the last tick: re-anchor there instead.
-            now_ns = self.get_clock().now().nanoseconds
-            if self._timer is None and self._ticks.last_ns is not None:
-                now_ns = self._ticks.last_ns
-            self._timeline.reanchor(now_ns, now_ns,
-                                    velocity=TWO_PI * self._config.drive.frequency)
-        if self._config.publish_rate != old.publish_rate and self._timer is not None:
-            self._stop_ticks()
-            self._start_ticks()
-        self.get_logger().info(self._describe())
-
-    # --- the tick -------------------------------------------------------------------------
-    def _tick(self) -> None:
-        now_ns = self.get_clock().handle.get_now().nanoseconds
-        jumped_back_ns = self._ticks.advance(now_ns)
-        if jumped_back_ns is None:
-            return  # no /clock yet, or a paused one: no duplicate stamps
-        if jumped_back_ns:
-            self.get_logger().warning(
-                f'clock jumped back {jumped_back_ns * 1e-9:.6g} s: re-anchoring '
-                'the shaker at the new time')
-            self._rate_monitor.reset()
-        config = self._config
-        drive = config.drive
-        phase, phase_rate, _ = self._timeline.at(now_ns)
-        travel = drive.offset + drive.amplitude * math.sin(phase)
-        sample = None
-        try:
-            state = config.corner.state_at_wheel_travel(travel)
-            sample = corner_sample(config.corner, self._design_camber, state,
-                                   drive.amplitude * phase_rate * math.cos(phase))
-        except (ArithmeticError, SuspensionError):  # what is_publishable would refuse, raised
-            pass
-        if sample is None or not is_publishable(sample, travel):
-            self.guarded_samples += 1
-            self._rate_monitor.guard(now_ns)
-            self.get_logger().warning(
-                f'guarded an invalid sample ({self.guarded_samples} so far) at wheel_travel '
-                f'{travel!r} m: {sample}', throttle_duration_sec=5.0)
-            return
-        self._last_sample = sample
-        self._state_publisher.publish(now_ns, sample)
-        self._rate_monitor.tick(now_ns)
-        self._publish_markers(now_ns, sample)
-
-    def _follow(self, result: CornerDriveResult, receipt_ns: int) -> None:
-        """Publish one accepted drive sample, stamped with its own stamp."""
-        accepted = result.corner
-        corner, state = self._config.corner, accepted.state
-        velocity = accepted.lower_arm_velocity
-        travel_velocity = 0.0 if velocity is None else velocity * corner.wheel_travel_rate(
-            state.lower_arm_angle)
-        sample = corner_sample(corner, self._design_camber, state, travel_velocity)
-        if not is_publishable(sample, state.wheel_travel):
-            self.guarded_samples += 1
-            self._rate_monitor.guard(receipt_ns)
-            self.get_logger().warning(
-                f'guarded an invalid sample ({self.guarded_samples} so far): {sample}',
-                throttle_duration_sec=5.0)
-            return
-        self._last_sample = sample
-        if velocity is None:  # the positions only, until the rate is known
-            self._state_publisher.publish_known(accepted.stamp_ns, sample, 0)
-        else:
-            self._state_publisher.publish(accepted.stamp_ns, sample)
-        self._rate_monitor.tick(receipt_ns)
-        self._publish_markers(accepted.stamp_ns, sample)
-
-    def _publish_markers(self, stamp_ns: int, sample: CornerSample) -> None:
-        divider = self._config.marker_divider
-        if divider:
-            self._ticks_to_markers -= 1
-            if self._ticks_to_markers <= 0:
-                self._ticks_to_markers = divider
-                self._marker_publisher.publish(self._markers.update(sample, stamp_ns))
-
-    def _publish_diagnostics(self) -> None:
-        now_ns = self.get_clock().now().nanoseconds
-        name = f'{self.get_name()}: corner kinematics'
-        state = self.lifecycle_state
-        if state in (None, 'active'):
-            stats = self._rate_monitor.stats(now_ns, self._config.publish_rate)
-            drive = None if self._drive_input is None else self._drive_input.health(now_ns)
-            status = build_corner_status(name, self.get_fully_qualified_name(), self._config,
-                                         stats, self.guarded_samples, self._last_sample,
-                                         lifecycle_state=state, drive=drive)
-        else:
-            status = idle_status(name, self.get_fully_qualified_name(), state, self._refusal)
-        self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
 
 
 def main(args: Optional[list[str]] = None) -> int:

@@ -13,48 +13,83 @@
 # limitations under the License.
 
 """
-The lifecycle transitions of the package's managed nodes (iscm_node, macpherson_node).
+The node skeleton of the package: lifecycle, parameter changes, diagnostics, ticks.
 
-:class:`ManagedNode` is rclpy's ``LifecycleNodeMixin`` with its ``on_*`` callbacks
-written once, in terms of three hooks each node provides:
+:class:`ManagedNode` (mix in before ``Node``) runs everything a node of the package does
+the same way: the start-up (validate the start-up values once, declare the parameters
+with :func:`parameter_descriptor`, /diagnostics, then start or wait unconfigured), the
+lifecycle transitions (rclpy's ``LifecycleNodeMixin`` with its ``on_*`` callbacks), the
+parameter-change cycle (validate a requested set whole, apply it, re-anchor, restart the
+ticks at a new ``publish_rate``), /diagnostics at 1 Hz, and the ticks: a timer at
+``publish_rate`` (on the process's :class:`~iscm_ros.node.tick_loop.TickLoop` for
+wall-clock ticks under :func:`~iscm_ros.node.runtime.run`, else an rclpy timer) or, in
+``drive.mode: joint_state``, one sample per accepted ``drive_joint_states`` message
+(:class:`~iscm_ros.node.drive_input.DriveInput`).  Every sample is checked before it is
+published, counted and logged when it is not (a guarded sample), and published on the
+state topics (:class:`~iscm_ros.node.state_publisher.StatePublisher`) and, every N-th,
+on the latched markers topic.
 
-=======================  ==============================================================
-hook                     what the node does in it
-=======================  ==============================================================
-``_config_in_force()``   validate the parameters in force; raise ``ConfigError``
-``_create_outputs(c)``   take config ``c``; create the state and marker publishers
-``_resume()``            start publishing (timer or drive) on from the last sample
-=======================  ==============================================================
+A node supplies only its own parts:
 
-and the output bookkeeping both nodes share, on their attributes: ``_start_timer()``
-(the tick timer: on the process's :class:`~iscm_ros.node.tick_loop.TickLoop` for
-wall-clock ticks under :func:`~iscm_ros.node.runtime.run`, else an rclpy timer),
-``_create_state_publisher()`` (the state topics, with their QoS overrides),
-``_stop_ticks()`` (destroy the tick timer or the drive subscription: the motion is frozen),
-``_release_outputs()`` (stop, then destroy every publisher made since
-``_publishers_before_outputs`` was taken; idempotent) and ``_create_marker_publisher()``.
-Both nodes start through ``_start_node`` (validate the start-up values once, declare the
-parameters with :func:`parameter_descriptor`, /diagnostics, then start or wait unconfigured).
+==========================  =============================================================
+part                        what the node supplies
+==========================  =============================================================
+``table``                   its parameters (:class:`~iscm_ros.parameters.spec.NodeTable`:
+                            name, specs, ``build_config``); the config it builds is a
+                            :class:`~iscm_ros.parameters.node_wide.NodeWideConfig` with a
+                            ``joint_drive`` (:class:`~iscm_ros.parameters.drive.JointDrive`)
+``layout``                  its state topics (:class:`~iscm_ros.node.state_publisher.StateLayout`)
+``status_builder``          its diagnostics status (:mod:`iscm_ros.node.diagnostics`), and
+``diagnostics_name``        the status name after the node's (``'kinematics'``)
+``motion_name``             what the timeline moves, for the log (``'crank'``)
+``_timeline_motion(c)``     a timer mode's (start, rate, acceleration) of the
+                            :class:`~iscm_ros.kinematics.CrankTimeline` (a phase 2 pi f t,
+                            a crank angle ...), evaluated at every tick
+``_solve_tick(t, motion)``  the sample at a tick: node clock ``t`` [ns] and the timeline's
+                            (position, rate, acceleration) there
+``_create_drive(c, t)``     the pure joint_state drive (``offer``/``age``/``gate``/
+                            ``set_limits``, e.g. :class:`~iscm_ros.drives.CrankDrive`)
+``_solve_input(result)``    ``(stamp_ns, sample, order)`` of an accepted drive sample
+                            (``order``: the derivatives known, 0 to 2)
+``_create_markers(c)``      its markers (``update(sample, stamp_ns)``, ``complete``)
+``_prepare(c)``             optional: what its solve needs from a new config
+``_reconfigure(old, set)``  apply a runtime change to its parts (markers, drive model;
+                            :meth:`ManagedNode._reanchor` keeps the motion continuous)
+``_describe()``             the one log line of the config in force
+==========================  =============================================================
+
+A sample is any tuple of floats with named fields (a NamedTuple); a solve that must not
+be published raises :class:`Unpublishable` with it.  A new node is a class
+``NewNode(ManagedNode, Node)`` with these parts and a ``main`` calling
+:func:`~iscm_ros.node.runtime.run`; a new timer mode is a branch of its
+``_timeline_motion`` and ``_solve_tick``.
 
 configure validates first: a refused set is FAILURE (stays unconfigured), its one-line
-reason in the log and in ``_refusal`` for the node's diagnostics.  Any exception
-inside a transition is one ERROR line and ERROR, so rclpy goes to error processing, whose
+reason in the log and in ``_refusal`` for the diagnostics.  Any exception inside a
+transition is one ERROR line and ERROR, so rclpy goes to error processing, whose
 ``on_error`` releases everything and returns to unconfigured: never a traceback.  The
 mixin does nothing until the node calls ``LifecycleNodeMixin.__init__`` (only when
-``managed`` is true), so an unmanaged node has no lifecycle services.
+``managed`` is true), so an unmanaged node has no lifecycle services.  While inactive the
+motion is frozen: activate re-anchors the timeline so that it resumes from the last
+published sample, as if the pause had not happened; with the joint_state drive, activate
+creates the subscription and a fresh drive, deactivate destroys it.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, Iterable, Mapping, Optional, Sequence
+from typing import Any, Callable, ClassVar, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from iscm_ros.interface import DIAGNOSTICS_QOS_DEPTH, DIAGNOSTICS_TOPIC, MARKERS_TOPIC
-from iscm_ros.node.diagnostics import RateMonitor
-from iscm_ros.node.drive_input import QOS_OVERRIDES, qos_overrides_checked
-from iscm_ros.node.state_publisher import StatePublisher
+from iscm_ros.kinematics import CrankTimeline, TickClock
+from iscm_ros.node.diagnostics import build_diagnostic_array, idle_status, RateMonitor
+from iscm_ros.node.drive_input import (DriveInput, is_qos_override, QOS_OVERRIDES,
+                                       qos_overrides_checked)
+from iscm_ros.node.state_publisher import StateLayout, StatePublisher
 from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import ConfigError, ParameterSpec
+from iscm_ros.parameters.drive import DRIVE_LIMIT_PARAMETERS, FOLLOW_MODE
+from iscm_ros.parameters.spec import NodeTable, plain
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.exceptions import ParameterException
 from rclpy.lifecycle import LifecycleNodeMixin, LifecycleState, TransitionCallbackReturn
@@ -78,21 +113,60 @@ def parameter_descriptor(spec: ParameterSpec) -> ParameterDescriptor:
     return descriptor
 
 
-class ManagedNode(LifecycleNodeMixin):
-    """Lifecycle callbacks and output bookkeeping over the hooks above; mix in before ``Node``."""
+class Unpublishable(Exception):
+    """A solved (or half-solved) sample that must not be published: the node guards it."""
 
+    def __init__(self, sample: Any, where: str = '') -> None:
+        super().__init__(sample)
+        #: What was refused (None when the solve raised before a sample existed).
+        self.sample = sample
+        #: Where, for the log line (e.g. ``' at wheel_travel 0.01 m'``).
+        self.where = where
+
+
+class ManagedNode(LifecycleNodeMixin):
+    """The skeleton over the parts above; a node is ``class N(ManagedNode, Node)``."""
+
+    # --- the node's parts -----------------------------------------------------------------
+    table: ClassVar[NodeTable]
+    layout: ClassVar[StateLayout]
+    status_builder: ClassVar[Callable[..., Any]]
+    diagnostics_name: ClassVar[str]
+    motion_name: ClassVar[str]
+
+    def _timeline_motion(self, config: Any) -> tuple[float, float, float]:
+        raise NotImplementedError
+
+    def _solve_tick(self, now_ns: int, motion: tuple[float, float, float]) -> Any:
+        raise NotImplementedError
+
+    def _create_drive(self, config: Any, start_ns: int) -> Any:
+        raise NotImplementedError
+
+    def _solve_input(self, result: Any) -> tuple[int, Any, int]:
+        raise NotImplementedError
+
+    def _create_markers(self, config: Any) -> Any:
+        raise NotImplementedError
+
+    def _prepare(self, config: Any) -> None:
+        """Compute what the node's solve needs from ``config`` (nothing by default)."""
+
+    def _reconfigure(self, old: Any, changed: set[str]) -> None:
+        raise NotImplementedError
+
+    def _describe(self) -> str:
+        raise NotImplementedError
+
+    # --- start-up -------------------------------------------------------------------------
     #: Whether the node runs managed (the read-only parameter ``managed``).
     managed: bool = False
     #: Why the last configure failed, None after a successful one (for the diagnostics).
     _refusal: Optional[str] = None
 
-    def _start_node(self, name: str, specs: Mapping[str, ParameterSpec],
-                    parameters: Sequence[ParameterSpec],
-                    build_config: Callable[[Mapping[str, Any]], Any],
-                    unknown_parameter_warnings: Callable[[Iterable[Any]], list[str]],
-                    tick_loop: Optional[TickLoop] = None, **kwargs: Any) -> None:
+    def __init__(self, tick_loop: Optional[TickLoop] = None, **kwargs: Any) -> None:
         """
-        Initialise the node ``name``: validate, declare, publish diagnostics, start.
+        Initialise the node: validate, declare, publish diagnostics, start.
 
         The one validation of the start-up values: those rcl resolved (file-key matching,
         precedence), checked before declaring so a refusal names the rule, not a type.  A
@@ -100,23 +174,26 @@ class ManagedNode(LifecycleNodeMixin):
         an unmanaged one creates its outputs and starts publishing.  ``tick_loop``: the
         spin loop's timers (None: the node ticks on rclpy timers, in any executor).
         """
-        Node.__init__(self, name, **kwargs)
-        for warning in unknown_parameter_warnings(self._parameter_overrides):
+        table = self.table
+        self._last_sample: Any = None
+        self._validated: Any = None
+        Node.__init__(self, table.node_name, **kwargs)
+        for warning in table.unknown_parameter_warnings(self._parameter_overrides):
             self.get_logger().warning(warning)
         startup = {key: parameter.value for key, parameter in self._parameter_overrides.items()}
-        specs['managed'].check(startup.get('managed', False))
+        table.specs['managed'].check(startup.get('managed', False))
         self.managed = startup.get('managed', False)
         self._config = None
         refusal = None
         try:
-            config = build_config(startup)
+            config = table.build_config(startup)
         except ConfigError as error:
             if not self.managed:
                 raise
             refusal = error
         try:
             self.declare_parameters('', [(spec.name, spec.default, parameter_descriptor(spec))
-                                         for spec in parameters])
+                                         for spec in table.parameters])
         except ParameterException:
             if refusal is None:
                 raise
@@ -149,43 +226,45 @@ class ManagedNode(LifecycleNodeMixin):
             # Timers on ROS time do not fire before the first /clock message.
             self.get_logger().info('use_sim_time is true: waiting for /clock')
 
-    def _refuse_clock_change(self, parameters: list[Parameter]) -> SetParametersResult:
-        """Refuse a runtime change of use_sim_time: the ticks' clock is chosen at start-up."""
-        for parameter in parameters:
-            if parameter.name == 'use_sim_time' and parameter.value != self._use_sim_time:
-                return SetParametersResult(
-                    successful=False,
-                    reason=f'use_sim_time = {parameter.value!r}: read once at start-up (the '
-                           'tick timer follows the clock chosen then); restart the node '
-                           'with -p use_sim_time:=... to change it')
-        return SetParametersResult(successful=True)
+    @property
+    def config(self) -> Any:
+        """Return the parameter set in force (None while a managed node is unconfigured)."""
+        return self._config
 
     @property
     def lifecycle_state(self) -> Optional[str]:
         """Return the lifecycle state's label ('active', ...); None for an unmanaged node."""
         return self._state_machine.current_state[1] if self.managed else None
 
-    # --- hooks ----------------------------------------------------------------------------
-    def _config_in_force(self) -> Any:
-        raise NotImplementedError
-
+    # --- outputs: what configure creates and cleanup releases -----------------------------
     def _create_outputs(self, config: Any) -> None:
-        raise NotImplementedError
+        # Every publisher made from here on is an output (StatePublisher keeps only their
+        # publish methods): cleanup destroys them all, also after a failure half-way.
+        self._publishers_before_outputs = set(self.publishers)
+        self._config = config
+        # A timer mode's motion, anchored, never integrated; the joint_state drive has none.
+        self._timeline = None if config.joint_drive.mode == FOLLOW_MODE else CrankTimeline(
+            *self._timeline_motion(config))
+        self._ticks = None if self._timeline is None else TickClock(self._timeline,
+                                                                    self._use_sim_time)
+        self._last_sample = None
+        self._ticks_to_markers = 1
+        self._marker_divider = config.marker_divider
+        self._prepare(config)
+        self._state_publisher = self._create_state_publisher(config)
+        self._markers = self._create_markers(config)
+        self._marker_publisher = self._create_marker_publisher()
+        self.get_logger().info(self._describe())
 
-    def _resume(self) -> None:
-        raise NotImplementedError
-
-    # --- outputs ----------------------------------------------------------------------------
-    def _create_state_publisher(self, state_fields: Sequence[str], joint_names: Sequence[str],
-                                position_fields: Sequence[str], velocity_fields: Sequence[str],
-                                float_topics: Sequence[str],
-                                topic_orders: Mapping[str, int]) -> StatePublisher:
-        """Return the state topics' publisher (``topic_orders``: each topic's derivative order)."""
+    def _create_state_publisher(self, config: Any) -> StatePublisher:
+        """Return the state topics' publisher, with their QoS overrides."""
+        layout = self.layout
         with qos_overrides_checked('the state topics'):
             publisher = StatePublisher(
-                self, state_fields, joint_names, position_fields, velocity_fields, float_topics,
+                self, layout.fields, config.joint_names, layout.position_fields,
+                layout.velocity_fields, layout.float_topics,
                 qos_overriding_options=QOS_OVERRIDES,
-                float_orders=[topic_orders[topic] for topic in float_topics])
+                float_orders=[layout.float_orders[topic] for topic in layout.float_topics])
         if not publisher.serialised:
             self.get_logger().info('middleware encoding differs from CDR little endian: '
                                    'publishing typed messages')
@@ -201,24 +280,8 @@ class ManagedNode(LifecycleNodeMixin):
                            durability=DurabilityPolicy.TRANSIENT_LOCAL),
                 qos_overriding_options=QOS_OVERRIDES)
 
-    def _start_timer(self, period_s: float, callback: Callable[[], None]) -> None:
-        if self._tick_loop is not None:
-            self._timer = self._tick_loop.create_timer(period_s, callback)
-        else:
-            self._timer = self.create_timer(period_s, callback)
-
-    def _stop_ticks(self) -> None:
-        if self._timer is not None:
-            if self._tick_loop is not None:
-                self._tick_loop.destroy_timer(self._timer)
-            else:
-                self.destroy_timer(self._timer)
-            self._timer = None
-        if self._drive_input is not None:
-            self._drive_input.destroy()
-            self._drive_input = None
-
     def _release_outputs(self) -> None:
+        """Stop, then destroy every publisher made since configure; idempotent."""
         self._stop_ticks()
         if self._config is None:
             return
@@ -229,7 +292,178 @@ class ManagedNode(LifecycleNodeMixin):
         self._markers = self._marker_publisher = None
         self._config = self._timeline = self._ticks = None
 
+    # --- ticks: a timer, or the joint_state drive -----------------------------------------
+    def _start_ticks(self) -> None:
+        """Start publishing: the tick timer, or (joint_state) the drive subscription."""
+        config = self._config
+        if config.joint_drive.mode != FOLLOW_MODE:
+            self._start_timer(1.0 / config.publish_rate, self._tick)
+            return
+        drive = self._create_drive(config, self.get_clock().now().nanoseconds)
+        self._drive_input = DriveInput(self, drive, self._follow)
+
+    def _start_timer(self, period_s: float, callback: Callable[[], None]) -> None:
+        if self._tick_loop is not None:
+            self._timer = self._tick_loop.create_timer(period_s, callback)
+        else:
+            self._timer = self.create_timer(period_s, callback)
+
+    def _stop_ticks(self) -> None:
+        """Destroy the tick timer or the drive subscription: the motion is frozen."""
+        if self._timer is not None:
+            if self._tick_loop is not None:
+                self._tick_loop.destroy_timer(self._timer)
+            else:
+                self.destroy_timer(self._timer)
+            self._timer = None
+        if self._drive_input is not None:
+            self._drive_input.destroy()
+            self._drive_input = None
+
+    def _resume(self) -> None:
+        if self._ticks is not None:
+            # Carry the state of the last sample to now: no jump over the pause.
+            self._ticks.resume(self.get_clock().now().nanoseconds)
+        self._rate_monitor.reset()
+        self._start_ticks()
+
+    def _reanchor(self, **rates: Optional[float]) -> None:
+        """
+        Re-anchor the timeline now: the position stays continuous, ``rates`` apply from here.
+
+        ``rates``: :meth:`~iscm_ros.kinematics.CrankTimeline.reanchor`'s ``velocity`` and
+        ``acceleration``.  Inactive, the motion is frozen at the last tick: re-anchor there.
+        """
+        now_ns = self.get_clock().now().nanoseconds
+        if self._timer is None and self._ticks.last_ns is not None:
+            now_ns = self._ticks.last_ns
+        self._timeline.reanchor(now_ns, now_ns, **rates)
+
+    def _tick(self) -> None:
+        # The clock handle's time point: the same ns as Clock.now(), without its Time object.
+        now_ns = self.get_clock().handle.get_now().nanoseconds
+        jumped_back_ns = self._ticks.advance(now_ns)
+        if jumped_back_ns is None:
+            return  # no /clock yet, or a paused one: no duplicate stamps
+        if jumped_back_ns:
+            self.get_logger().warning(
+                f'clock jumped back {jumped_back_ns * 1e-9:.6g} s: re-anchoring '
+                f'the {self.motion_name} at the new time')
+            self._rate_monitor.reset()
+        try:
+            sample = self._solve_tick(now_ns, self._timeline.at(now_ns))
+        except Unpublishable as refused:
+            self._guard(now_ns, refused)
+            return
+        self._last_sample = sample
+        self._publish(now_ns, sample)
+        self._rate_monitor.tick(now_ns)
+
+    def _follow(self, result: Any, receipt_ns: int) -> None:
+        """Publish one accepted drive sample, stamped with its own stamp."""
+        try:
+            stamp_ns, sample, order = self._solve_input(result)
+        except Unpublishable as refused:
+            self._guard(receipt_ns, refused)
+            return
+        self._last_sample = sample
+        self._publish(stamp_ns, sample, order)
+        self._rate_monitor.tick(receipt_ns)
+
+    def _guard(self, now_ns: int, refused: Unpublishable) -> None:
+        self.guarded_samples += 1
+        self._rate_monitor.guard(now_ns)
+        self.get_logger().warning(
+            f'guarded an invalid sample ({self.guarded_samples} so far){refused.where}: '
+            f'{refused.sample}', throttle_duration_sec=5.0)
+
+    def _publish(self, stamp_ns: int, sample: Any, order: int = 2) -> None:
+        """Publish ``sample`` (its fields known up to derivative ``order``) and the markers."""
+        if order == 2:
+            self._state_publisher.publish(stamp_ns, sample)
+        else:
+            self._state_publisher.publish_known(stamp_ns, sample, order)
+        if self._marker_divider:
+            self._ticks_to_markers -= 1
+            if self._ticks_to_markers <= 0:
+                self._ticks_to_markers = self._marker_divider
+                self._markers.update(sample, stamp_ns)
+                self._marker_publisher.publish(self._markers.complete)
+
+    # --- parameters -----------------------------------------------------------------------
+    def _values_in_force(self) -> dict[str, Any]:
+        return {name: plain(self.get_parameter(name).value) for name in self.table.specs}
+
+    def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        # rclpy declares (and checks) its own qos_overrides.* when a publisher is made.
+        parameters = [p for p in parameters if not is_qos_override(p.name)]
+        if not parameters:
+            return SetParametersResult(successful=True)
+        self._validated = None
+        values = self._values_in_force()
+        values.update({parameter.name: parameter.value for parameter in parameters})
+        try:
+            # Kept for _apply_parameters: building a config can be the costly part.
+            self._validated = self.table.build_config(values)
+        except ConfigError as error:
+            for parameter in parameters:
+                # rclpy already copied the refused value's type into the (dynamically typed)
+                # descriptor: give it back the type of the value in force.
+                self.set_descriptor(parameter.name, self.describe_parameter(parameter.name))
+            return SetParametersResult(successful=False, reason=str(error))
+        return SetParametersResult(successful=True)
+
+    def _refuse_clock_change(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Refuse a runtime change of use_sim_time: the ticks' clock is chosen at start-up."""
+        for parameter in parameters:
+            if parameter.name == 'use_sim_time' and parameter.value != self._use_sim_time:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f'use_sim_time = {parameter.value!r}: read once at start-up (the '
+                           'tick timer follows the clock chosen then); restart the node '
+                           'with -p use_sim_time:=... to change it')
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, parameters: list[Parameter]) -> None:
+        changed = {p.name for p in parameters if not is_qos_override(p.name)}
+        if not changed:
+            return  # rclpy's qos_overrides.*, declared while creating a publisher
+        # rclpy applies exactly the set _validate_parameters has just accepted.
+        validated, self._validated = self._validated, None
+        old = self._config
+        if old is None:
+            return  # a managed node, unconfigured: configure reads the values in force
+        config = self._config = validated or self.table.build_config(self._values_in_force())
+        self._marker_divider = config.marker_divider
+        self._reconfigure(old, changed)
+        if self._drive_input is not None and changed & set(DRIVE_LIMIT_PARAMETERS):
+            drive = config.joint_drive
+            self._drive_input.drive.set_limits(drive.timeout, drive.cutoff_frequency,
+                                               drive.max_rate)
+        if config.publish_rate != old.publish_rate and self._timer is not None:
+            self._stop_ticks()
+            self._start_ticks()
+        self.get_logger().info(self._describe())
+
+    # --- diagnostics ----------------------------------------------------------------------
+    def _publish_diagnostics(self) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        name = f'{self.get_name()}: {self.diagnostics_name}'
+        state = self.lifecycle_state
+        if state in (None, 'active'):
+            stats = self._rate_monitor.stats(now_ns, self._config.publish_rate)
+            drive = None if self._drive_input is None else self._drive_input.health(now_ns)
+            status = self.status_builder(name, self.get_fully_qualified_name(), self._config,
+                                         stats, self.guarded_samples, self._last_sample,
+                                         lifecycle_state=state, drive=drive)
+        else:
+            status = idle_status(name, self.get_fully_qualified_name(), state, self._refusal)
+        self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))
+
     # --- transitions ----------------------------------------------------------------------
+    def _config_in_force(self) -> Any:
+        return self.table.build_config(self._values_in_force())
+
     def _transition(self, name: str, action: Callable[[], None]) -> TransitionCallbackReturn:
         """Run ``action``: SUCCESS, or ERROR with a one-line log (rclpy then calls on_error)."""
         try:

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from copy import copy
 from operator import itemgetter
-from typing import Callable, Optional, Sequence
+from typing import Callable, Mapping, NamedTuple, Optional, Sequence
 
 from iscm_ros.interface import JOINT_STATES_TOPIC, STATE_QOS_DEPTH
 from iscm_ros.node.cdr import joint_state_packer, pack_float64, packers_agree
@@ -50,6 +50,21 @@ from std_msgs.msg import Float64
 
 #: QoS of the state topics: reliable, volatile, keep last.
 STATE_QOS = QoSProfile(depth=STATE_QOS_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class StateLayout(NamedTuple):
+    """What a node's state topics carry, by the names of its sample's fields."""
+
+    fields: Sequence[str]
+    """The sample's field names (its NamedTuple's ``_fields``)."""
+    position_fields: Sequence[str]
+    """The field of each joint's JointState position, in joint order."""
+    velocity_fields: Sequence[str]
+    """The field of each joint's JointState velocity, in joint order."""
+    float_topics: Sequence[str]
+    """The Float64 topics, each carrying the field of the same name."""
+    float_orders: Mapping[str, int]
+    """Each Float64 topic's time-derivative order (what a driven sample may not know yet)."""
 
 
 def _indices(state_fields: Sequence[str], names: Sequence[str]) -> list[int]:

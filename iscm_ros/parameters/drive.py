@@ -35,14 +35,15 @@ shaker sine), ``oscillate`` (iscm_node only: theta2 = offset + amplitude sin(2 p
 iscm_node only (the root of the coupler-length inverse).  ``drive.max_rate`` is in the
 driven joint's units per second: rad/s for a crank or lower arm, m/s for a coupler or
 strut.  ``drive.offset``/``amplitude``/``frequency`` are the names macpherson_node's
-shaker already uses (``iscm_ros.suspension.parameters``); on iscm_node they are the
+shaker already uses (:mod:`iscm_ros.parameters.corner`); on iscm_node they are the
 oscillating crank's, in rad.  Cross-parameter rules (``drive.joint`` among the node's
 joints) are checked by :func:`drive_joint_role`.  ROS-free.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Optional, Sequence
 
 from iscm_ros.interface import (CORNER_JOINT_ROLES, CRANK_INDEX, DEFAULT_JOINT_NAMES,
                                 JOINT_ROLES)
@@ -51,12 +52,30 @@ from iscm_ros.parameters.spec import not_blank, ParameterSpec, refusal
 
 #: Every value ``drive.mode`` takes on some node.
 DRIVE_MODES = ('clock', 'oscillate', 'joint_state')
+#: The mode that follows ``drive_joint_states`` (one sample per accepted message, no timer).
+FOLLOW_MODE = 'joint_state'
+DRIVE_PREFIX = 'drive.'
+#: drive.* parameters the joint_state drive takes at runtime (its ``set_limits``).
+DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')
 MAX_TIMEOUT = 3600.0
 MAX_CUTOFF_FREQUENCY = 1.0e5
 MAX_RATE = 1.0e9
 MAX_AMPLITUDE = 1.0e3
-#: As macpherson_node's shaker (iscm_ros.suspension.parameters.MAX_FREQUENCY).
 MAX_FREQUENCY = 1.0e3
+
+
+@dataclass(frozen=True)
+class JointDrive:
+    """The validated ``drive.*`` parameters of the ``joint_state`` drive, on every node."""
+
+    mode: str
+    """The node's drive.mode; the drive follows drive_joint_states in FOLLOW_MODE."""
+    joint: str
+    role: Optional[str]
+    """FOLLOW_MODE: the joint's role (interface.JOINT_ROLES, CORNER_JOINT_ROLES); else None."""
+    timeout: float
+    cutoff_frequency: float
+    max_rate: float
 
 
 def drive_parameters(modes: Sequence[str], joint: str, sine_unit: str,

@@ -31,16 +31,18 @@ The ``drive.*`` rows are :data:`iscm_ros.parameters.drive.ISCM_DRIVE_PARAMETERS`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Optional
+from typing import Any, Iterable, Mapping
 
-from iscm_ros.interface import (COUPLER_INDEX, CRANK_INDEX, DEFAULT_JOINT_NAMES, EXECUTORS,
-                                MAX_PUBLISH_RATE)
+from iscm_ros.interface import COUPLER_INDEX, CRANK_INDEX, DEFAULT_JOINT_NAMES, NODE_NAME
 from iscm_ros.kinematics.geometry import (ASSEMBLY_BRANCHES, check_length, check_slider_offset,
                                           Geometry, GeometryError, MAX_LENGTH, MIN_LENGTH,
                                           MIN_SLIDER_OFFSET)
 from iscm_ros.parameters import spec as machinery
-from iscm_ros.parameters.drive import drive_joint_role, ISCM_DRIVE_PARAMETERS
-from iscm_ros.parameters.spec import ConfigError, not_blank, ParameterSpec, refusal
+from iscm_ros.parameters.drive import (drive_joint_role, DRIVE_PREFIX, FOLLOW_MODE,
+                                       ISCM_DRIVE_PARAMETERS, JointDrive)
+from iscm_ros.parameters.node_wide import (node_wide_parameters, node_wide_values,
+                                           NodeWideConfig)
+from iscm_ros.parameters.spec import ConfigError, NodeTable, ParameterSpec
 
 MAX_CRANK_VELOCITY = 10000.0
 MAX_CRANK_ACCELERATION = 1.0e6
@@ -51,26 +53,6 @@ SLIDER_OFFSET_RULE = f'within [{MIN_SLIDER_OFFSET!r}, {MAX_LENGTH!r}] m'
 
 def _check_slider_offset(name: str, value: Any) -> None:
     check_slider_offset(value, name)
-
-
-def check_joint_names(name: str, value: Any) -> None:
-    """Refuse anything but three distinct, non-empty names ROS strings can hold."""
-    names = list(value)
-    if len(names) != 3:
-        raise refusal(name, names, 'must name exactly 3 joints (crank, slider, coupler), '
-                      f'got {len(names)}')
-    if any(not joint.strip() for joint in names):
-        raise refusal(name, names, 'joint names must not be empty')
-    if any('\0' in joint for joint in names):
-        raise refusal(name, names, 'a ROS string cannot hold a NUL character')
-    try:
-        for joint in names:
-            joint.encode('utf-8')
-    except UnicodeEncodeError:
-        raise refusal(name, names, 'joint names must be valid UTF-8 text '
-                      '(no lone surrogates)') from None
-    if len(set(names)) != 3:
-        raise refusal(name, names, 'joint names must be distinct')
 
 
 PARAMETERS: tuple[ParameterSpec, ...] = (
@@ -94,73 +76,49 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec('crank_acceleration', 0.0, 'alpha2: constant crank angular acceleration',
                   unit='rad/s^2', minimum=-MAX_CRANK_ACCELERATION,
                   maximum=MAX_CRANK_ACCELERATION),
-    ParameterSpec('publish_rate', 100.0, 'rate of state computation and publication',
-                  unit='Hz', minimum=0.0, maximum=MAX_PUBLISH_RATE, exclusive_minimum=True),
-    ParameterSpec('joint_names', list(DEFAULT_JOINT_NAMES),
-                  'JointState names of the crank (theta2), slider (theta4) and '
-                  'coupler (L3) joints', read_only=True, validator=check_joint_names),
-    ParameterSpec('frame_id', 'base_link', 'frame of the markers (ground O at its origin)',
-                  read_only=True, validator=not_blank),
-    ParameterSpec('marker_rate', 10.0,
-                  'rate of mechanism_markers: every N-th tick, '
-                  'N = max(1, round(publish_rate / marker_rate)); 0 disables them',
-                  unit='Hz', minimum=0.0, maximum=MAX_PUBLISH_RATE),
-    ParameterSpec('executor', EXECUTORS[0], 'rclpy executor', read_only=True,
-                  choices=EXECUTORS),
-    ParameterSpec('managed', False,
-                  'run as a managed (lifecycle) node: publish only once configured and '
-                  'activated through ~/change_state', read_only=True),
+) + node_wide_parameters(
+    DEFAULT_JOINT_NAMES,
+    'JointState names of the crank (theta2), slider (theta4) and coupler (L3) joints',
+    'frame of the markers (ground O at its origin)',
 ) + ISCM_DRIVE_PARAMETERS
 
 SPECS: dict[str, ParameterSpec] = machinery.index(PARAMETERS)
 GEOMETRY_PARAMETERS = ('ground_length', 'crank_length', 'slider_offset', 'assembly_branch')
 #: Parameters the ROS client library owns; accepted in files, not ours to check.
 ROS_PARAMETERS = tuple(spec.name for spec in machinery.RCLPY_PARAMETERS)
-DRIVE_PREFIX = 'drive.'
-#: drive.* parameters the joint_state drive takes at runtime (CrankDrive.set_limits).
-DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')
+#: The crank's own parameters (the rest are node-wide, drive.* or the geometry).
+CRANK_PARAMETERS = ('initial_crank_angle', 'crank_velocity', 'crank_acceleration')
 
 
 @dataclass(frozen=True)
-class DriveConfig:
-    """What moves the crank: the validated ``drive.*`` parameters (docs/drives.md)."""
+class DriveConfig(JointDrive):
+    """
+    What moves the crank: the validated ``drive.*`` parameters (docs/drives.md).
 
-    mode: str
-    """'clock', 'oscillate' or 'joint_state'."""
-    joint: str
-    role: Optional[str]
-    """joint_state mode: 'crank' (forward solve) or 'coupler' (inverse); None otherwise."""
+    ``mode`` 'clock', 'oscillate' or 'joint_state'; ``role`` in joint_state mode 'crank'
+    (forward solve) or 'coupler' (inverse), None otherwise.
+    """
+
     crank_side: str
-    timeout: float
-    cutoff_frequency: float
-    max_rate: float
     offset: float
     amplitude: float
     frequency: float
 
 
 @dataclass(frozen=True)
-class NodeConfig:
-    """A complete, validated parameter set of iscm_node."""
+class NodeConfig(NodeWideConfig):
+    """A complete, validated parameter set of iscm_node (node-wide fields first)."""
 
     geometry: Geometry
     initial_crank_angle: float
     crank_velocity: float
     crank_acceleration: float
-    publish_rate: float
-    joint_names: tuple[str, str, str]
-    frame_id: str
-    marker_rate: float
-    executor: str
-    managed: bool
     drive: DriveConfig
 
     @property
-    def marker_divider(self) -> int:
-        """Publish markers every this many ticks; 0 when they are disabled."""
-        if self.marker_rate == 0.0:
-            return 0
-        return max(1, round(self.publish_rate / self.marker_rate))
+    def joint_drive(self) -> DriveConfig:
+        """Return the joint_state drive's parameters (every node config has them)."""
+        return self.drive
 
 
 def check_value(name: str, value: Any) -> None:
@@ -183,22 +141,22 @@ def build_config(values: Mapping[str, Any]) -> NodeConfig:
         geometry = Geometry(*(merged[name] for name in GEOMETRY_PARAMETERS))
     except GeometryError as error:
         raise ConfigError(str(error)) from None
-    joint_names = tuple(merged['joint_names'])
+    node_wide = node_wide_values(merged)
+    joint_names = node_wide['joint_names']
     drive = {name[len(DRIVE_PREFIX):]: value for name, value in merged.items()
              if name.startswith(DRIVE_PREFIX)}
     role = None
-    if drive['mode'] == 'joint_state':
+    if drive['mode'] == FOLLOW_MODE:
         role = drive_joint_role(drive['joint'], joint_names[CRANK_INDEX],
                                 joint_names[COUPLER_INDEX])
-    return NodeConfig(
-        geometry=geometry,
-        joint_names=joint_names,
-        drive=DriveConfig(role=role, **drive),
-        **{name: merged[name] for name in SPECS
-           if name not in GEOMETRY_PARAMETERS and name != 'joint_names'
-           and not name.startswith(DRIVE_PREFIX)})
+    return NodeConfig(geometry=geometry, drive=DriveConfig(role=role, **drive),
+                      **node_wide, **{name: merged[name] for name in CRANK_PARAMETERS})
+
+
+#: iscm_node's parameters, for the node skeleton.
+TABLE = NodeTable(NODE_NAME, PARAMETERS, build_config)
 
 
 def unknown_parameter_warnings(names: Iterable[Any]) -> list[str]:
     """One warning per name that is not a parameter of iscm_node."""
-    return machinery.unknown_parameter_warnings(names, SPECS)
+    return TABLE.unknown_parameter_warnings(names)

@@ -25,7 +25,8 @@ ROS-free.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import array
+from dataclasses import dataclass, field
 import difflib
 import math
 from typing import Any, Callable, Iterable, Mapping, Optional, Union
@@ -125,6 +126,13 @@ class ParameterSpec:
                           '(no value, as for an empty array [])')
         if element is not None:
             ok = isinstance(value, (list, tuple)) and all(type(v) is element for v in value)
+            if not ok and element is float and isinstance(value, (list, tuple)) and all(
+                    type(v) in (int, float) for v in value):
+                # As for a scalar: name the fix ([0, 0.2] -> [0.0, 0.2]).
+                fixed = '[' + ', '.join(f'{v}.0' if type(v) is int else repr(v)
+                                        for v in value) + ']'
+                raise refusal(self.name, list(value),
+                              f'must be {self.expected()}, write {fixed}', '(integers)')
         else:
             ok = type(value) is expected
             if expected is float and type(value) is int:
@@ -170,6 +178,12 @@ def index(specs: Iterable[ParameterSpec]) -> dict[str, ParameterSpec]:
     return {spec.name: spec for spec in specs}
 
 
+def plain(value: Any) -> Any:
+    """Return a parameter value as :meth:`ParameterSpec.check` takes it (an array as a list)."""
+    # rclpy gives integer and double arrays as array.array.
+    return list(value) if isinstance(value, (array.array, tuple)) else value
+
+
 def check_values(specs: Mapping[str, ParameterSpec], values: Mapping[str, Any]
                  ) -> dict[str, Any]:
     """
@@ -196,3 +210,25 @@ def unknown_parameter_warnings(names: Iterable[Any], known: Iterable[str]) -> li
         hint = f"; did you mean '{close[0]}'?" if close else ''
         warnings.append(f"unknown parameter '{name}' ignored{hint}")
     return warnings
+
+
+@dataclass(frozen=True)
+class NodeTable:
+    """
+    One node's parameters: its name, its table and the builder of its validated config.
+
+    ``build_config`` takes a full or partial parameter set (missing names take their
+    defaults) and returns the node's config or raises :class:`ConfigError` (one line).
+    """
+
+    node_name: str
+    parameters: tuple[ParameterSpec, ...]
+    build_config: Callable[[Mapping[str, Any]], Any]
+    specs: dict[str, ParameterSpec] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, 'specs', index(self.parameters))
+
+    def unknown_parameter_warnings(self, names: Iterable[Any]) -> list[str]:
+        """One warning per name of ``names`` that is not a parameter of the node."""
+        return unknown_parameter_warnings(names, self.specs)

@@ -12,19 +12,19 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The MacPherson strut corner as an ISCM, pure and ROS-free: hardpoints in, kinematics out."""
+"""
+The MacPherson strut corner as an ISCM, pure and ROS-free: hardpoints in, kinematics out.
+
+Its ROS parameters (hardpoints, travel, shaker; reading config/macpherson.yaml) are
+:mod:`iscm_ros.parameters.corner`'s.
+"""
 
 from iscm_ros.suspension.corner import (CornerPoints, CornerState, FAR_DISTANCE,
                                         MacPhersonCorner, STATE_FIELDS)
 from iscm_ros.suspension.hardpoints import (HARDPOINT_NAMES, Hardpoints, SuspensionError,
                                             Travel)
-from iscm_ros.suspension.parameters import (build_corner_config, CornerConfig, DRIVE_DEFAULTS,
-                                            flatten_parameters, load_corner_file, ShakerDrive,
-                                            unknown_corner_parameters)
 
 __all__ = [
-    'build_corner_config', 'CornerConfig', 'CornerPoints', 'CornerState', 'DRIVE_DEFAULTS',
-    'FAR_DISTANCE', 'flatten_parameters', 'HARDPOINT_NAMES', 'Hardpoints', 'load_corner_file',
-    'MacPhersonCorner', 'ShakerDrive', 'STATE_FIELDS', 'SuspensionError', 'Travel',
-    'unknown_corner_parameters',
+    'CornerPoints', 'CornerState', 'FAR_DISTANCE', 'HARDPOINT_NAMES', 'Hardpoints',
+    'MacPhersonCorner', 'STATE_FIELDS', 'SuspensionError', 'Travel',
 ]

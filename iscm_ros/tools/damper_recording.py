@@ -36,11 +36,12 @@ ROS-free.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from typing import Optional, Sequence
 
-from iscm_ros.suspension import load_corner_file, MacPhersonCorner, SuspensionError
+from iscm_ros.drives import sine_motions
+from iscm_ros.parameters.corner import load_corner_file
+from iscm_ros.suspension import MacPhersonCorner, SuspensionError
 from iscm_ros.tools.recording import Recording, write_recording
 import numpy as np
 from numpy.typing import NDArray
@@ -70,7 +71,7 @@ def sample_times() -> Array:
 
 def bump_and_rebound(times: Array) -> Array:
     """Return the wheel travel A sin(2 pi t / T) [m]: bump first, then rebound."""
-    return AMPLITUDE_M * np.sin((2.0 * math.pi / DURATION_S) * times)
+    return sine_motions(0.0, AMPLITUDE_M, 1.0 / DURATION_S, times)[0]
 
 
 def model_strut_lengths(corner: MacPhersonCorner, times: Array) -> Array:

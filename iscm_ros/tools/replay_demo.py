@@ -44,7 +44,8 @@ import time
 from typing import Callable, Optional, Sequence
 
 from iscm_ros.interface import JOINT_STATES_TOPIC, MACPHERSON_JOINT_NAMES
-from iscm_ros.suspension import load_corner_file, MacPhersonCorner
+from iscm_ros.parameters.corner import load_corner_file
+from iscm_ros.suspension import MacPhersonCorner
 from iscm_ros.tools.bench.files import ros_environment
 from iscm_ros.tools.bench.node_run import stop_process
 from iscm_ros.tools.bench.suspension import macpherson_command

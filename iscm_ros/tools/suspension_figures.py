@@ -31,7 +31,8 @@ import os
 import sys
 from typing import Mapping, Optional, Sequence
 
-from iscm_ros.suspension import load_corner_file, MacPhersonCorner
+from iscm_ros.parameters.corner import load_corner_file
+from iscm_ros.suspension import MacPhersonCorner
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure

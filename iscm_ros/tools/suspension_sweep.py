@@ -41,8 +41,9 @@ import math
 import sys
 from typing import Any, Mapping, Optional, Sequence
 
-from iscm_ros.suspension import (CornerConfig, HARDPOINT_NAMES, load_corner_file,
-                                 MacPhersonCorner, STATE_FIELDS, SuspensionError, Travel)
+from iscm_ros.parameters.corner import CornerConfig, load_corner_file
+from iscm_ros.suspension import (HARDPOINT_NAMES, MacPhersonCorner, STATE_FIELDS, SuspensionError,
+                                 Travel)
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
                                 write_csv_rows, write_output)
 import numpy as np

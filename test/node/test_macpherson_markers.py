@@ -25,7 +25,8 @@ from iscm_ros.node.macpherson_markers import (ARM_LINE_ID, Box, DAMPER_ID, delet
                                               ROLL_CENTER_LINE_ID, STATIC_IDS,
                                               STRUT_TOP_LINE_ID, WHEEL_ID)
 from iscm_ros.node.macpherson_node import corner_sample
-from iscm_ros.suspension import Hardpoints, load_corner_file, MacPhersonCorner, Travel
+from iscm_ros.parameters.corner import load_corner_file
+from iscm_ros.suspension import Hardpoints, MacPhersonCorner, Travel
 import numpy as np
 import pytest
 from visualization_msgs.msg import Marker, MarkerArray

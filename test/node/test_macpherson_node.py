@@ -21,8 +21,8 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
                                 MACPHERSON_NODE_NAME)
-from iscm_ros.node.diagnostics import RateStats
-from iscm_ros.node.macpherson_node import build_corner_status, corner_sample, is_publishable
+from iscm_ros.node.diagnostics import build_corner_status, RateStats
+from iscm_ros.node.macpherson_node import corner_sample, is_publishable
 from iscm_ros.parameters import ConfigError, load_parameter_file
 from iscm_ros.parameters.macpherson_node import build_config, DEFAULT_HARDPOINTS, SPECS
 from iscm_ros.suspension import HARDPOINT_NAMES

@@ -20,10 +20,10 @@ import re
 from iscm_ros.interface import DEFAULT_JOINT_NAMES
 from iscm_ros.kinematics import CRANK_SIDES
 from iscm_ros.parameters import ConfigError
+from iscm_ros.parameters import corner as corner_parameters
 from iscm_ros.parameters import drive as drive_parameter_module
 from iscm_ros.parameters.drive import (drive_joint_role, DRIVE_MODES, drive_parameters,
                                        ISCM_DRIVE_PARAMETERS)
-from iscm_ros.suspension import parameters as suspension_parameters
 import pytest
 
 SPECS = {spec.name: spec for spec in ISCM_DRIVE_PARAMETERS}
@@ -74,9 +74,11 @@ def test_the_shaker_names_are_those_macpherson_node_already_uses():
     names = {spec.name: spec for spec in shaker}
     assert 'drive.crank_side' not in names and names['drive.mode'].choices == (
         'clock', 'joint_state')
-    for name, default in suspension_parameters.DRIVE_DEFAULTS.items():
+    for name, default in corner_parameters.DRIVE_DEFAULTS.items():
         assert names[name].default == default
-    assert names['drive.frequency'].maximum == suspension_parameters.MAX_FREQUENCY
+    corner_rows = {spec.name: spec for spec in corner_parameters.CORNER_DRIVE_PARAMETERS}
+    assert list(corner_rows) == list(names)
+    assert corner_rows['drive.frequency'].maximum == names['drive.frequency'].maximum
 
 
 def test_the_joint_role_is_crank_or_coupler():

@@ -89,7 +89,10 @@ def test_nested_names_and_double_arrays():
     assert check_values(OTHER, {}) == {'hardpoints.lower_arm_inboard': [0.35, 0.15],
                                        'travel.bump': 0.08}
     assert POINT.expected() == 'a list of doubles'
-    assert 'must be a list of doubles' in refused(OTHER, {POINT.name: [0.3, 1]})
+    assert refused(OTHER, {POINT.name: [0.3, 1]}) == (
+        'hardpoints.lower_arm_inboard = [0.3, 1] (integers): must be a list of doubles, '
+        'write [0.3, 1.0]')
+    assert 'must be a list of doubles' in refused(OTHER, {POINT.name: [0.3, 'a']})
     assert 'need [y, z]' in refused(OTHER, {POINT.name: [0.3, 0.1, 0.0]})
     assert '> 0.0 and <= 0.5 m' in refused(OTHER, {'travel.bump': 0.0})
     assert POINT.description == 'O: inner pivot [y, z] [m]'

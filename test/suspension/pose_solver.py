@@ -25,7 +25,8 @@ and measures every output on the solved pose with its own formula.
 import math
 from pathlib import Path
 
-from iscm_ros.suspension import Hardpoints, load_corner_file
+from iscm_ros.parameters.corner import load_corner_file
+from iscm_ros.suspension import Hardpoints
 import numpy as np
 from scipy.optimize import root
 

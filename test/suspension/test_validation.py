@@ -12,15 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Refusals of the corner: one line naming the hardpoint or parameter, nothing else raised."""
+"""
+Refusals of the corner: one line naming the hardpoint or parameter, nothing else raised.
+
+The values are checked by the specs macpherson_node declares, so a file read by a tool
+is refused in the node's words.
+"""
 
 import math
 
 from hypothesis import given, HealthCheck, settings, strategies as st
 from iscm_ros.parameters import load_parameter_file
-from iscm_ros.suspension import (build_corner_config, flatten_parameters, HARDPOINT_NAMES,
-                                 load_corner_file, STATE_FIELDS, SuspensionError,
-                                 unknown_corner_parameters)
+from iscm_ros.parameters.corner import (build_corner_config, flatten_parameters, load_corner_file,
+                                        unknown_corner_parameters)
+from iscm_ros.suspension import HARDPOINT_NAMES, STATE_FIELDS, SuspensionError
 import numpy as np
 from pose_solver import CONFIG
 import pytest
@@ -75,9 +80,9 @@ def test_a_hardpoint_across_the_centreline(name):
 
 @pytest.mark.parametrize('name', HARDPOINT_NAMES)
 @pytest.mark.parametrize('value, reason', [
-    ([0, 0.2], 'write [0.0, 0.2]'), ([0.5], 'two doubles'), ('0.5, 0.2', 'two doubles'),
-    ([math.nan, 0.2], 'finite'), ([0.5, math.inf], 'finite'), ([2e3, 0.2], 'within'),
-    (None, 'two doubles')])
+    ([0, 0.2], 'write [0.0, 0.2]'), ([0.5], 'two doubles'),
+    ('0.5, 0.2', 'must be a list of doubles'), ([math.nan, 0.2], 'finite'),
+    ([0.5, math.inf], 'finite'), ([2e3, 0.2], 'within'), (None, 'must be a list of doubles')])
 def test_malformed_hardpoints(name, value, reason):
     message = refusal(**{f'hardpoints__{name}': value})
     assert message.startswith(f'hardpoints.{name} = ') and reason in message
@@ -104,7 +109,7 @@ def test_layouts_the_sign_conventions_cannot_describe():
     ('travel.bump', 0.6, 'reaches at most'), ('travel.rebound', 0.6, 'reaches at most'),
     ('drive.amplitude', 0.09, 'outside the travel range'),
     ('drive.offset', -0.05, 'outside the travel range'),
-    ('drive.amplitude', -0.01, '>= 0'), ('drive.frequency', -1.0, 'within'),
+    ('drive.amplitude', -0.01, 'within [0.0, '), ('drive.frequency', -1.0, 'within'),
     ('drive.frequency', '1.0', 'must be a double')])
 def test_travel_and_drive(name, value, reason):
     message = refusal(**{name.replace('.', '__'): value})

@@ -29,9 +29,9 @@ import sys
 
 from helpers import set_configuration
 from iscm_ros.interface import MACPHERSON_JOINT_NAMES
+from iscm_ros.parameters.corner import load_corner_file
 from iscm_ros.parameters.macpherson_node import build_config
-from iscm_ros.suspension import (HARDPOINT_NAMES, Hardpoints, load_corner_file,
-                                 MacPhersonCorner, Travel)
+from iscm_ros.suspension import HARDPOINT_NAMES, Hardpoints, MacPhersonCorner, Travel
 from iscm_ros.tools.macpherson_urdf import (BALL_JOINT_FROM_ARM, BALL_JOINT_FROM_STRUT,
                                             build_urdf, joint_ranges, KNUCKLE, main,
                                             strut_top_angle, WHEEL)

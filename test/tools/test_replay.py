@@ -29,7 +29,7 @@ import subprocess
 import sys
 import time
 
-from iscm_ros.suspension import load_corner_file
+from iscm_ros.parameters.corner import load_corner_file
 from iscm_ros.tools import damper_recording
 from iscm_ros.tools.recording import (read_recording, Recording, RecordingError, replay_rows,
                                       write_recording)

@@ -20,7 +20,7 @@ import os
 import subprocess
 import sys
 
-from iscm_ros.suspension import load_corner_file
+from iscm_ros.parameters.corner import load_corner_file
 from iscm_ros.tools.suspension_sweep import main
 import numpy as np
 import pytest
