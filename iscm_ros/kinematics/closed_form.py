@@ -22,21 +22,23 @@ alpha4 (Eq. 21) and d^2L3/dt^2.  The only divisors are L3 and |d|^2, both > 0 fo
 accepted geometry: none of the paper's removable singularities (Eq. 6, 12, 20) survive.
 Derivation and errata: docs/kinematics.md, sections "Position" to "Acceleration".
 
-Two paths compute the same formulas: :func:`solve_state` for one state with plain
-:mod:`math` (the node calls it every tick) and :func:`solve_states` for NumPy arrays
-(sweeps, analysis).  ROS-free.
+Two paths evaluate the same formulas (:func:`_closed_form`, written once):
+:func:`solve_state` for one state with plain :mod:`math` (the node calls it every tick)
+and :func:`solve_states` for NumPy arrays (sweeps, analysis).  ROS-free.
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Callable, NamedTuple, TypeVar
 
 from iscm_ros.kinematics.geometry import Geometry
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 TWO_PI = 2.0 * math.pi
+#: A float or a float64 array: what :func:`_closed_form` computes on.
+Real = TypeVar('Real', float, NDArray[np.float64])
 
 #: Names of the state fields, in the order used by CSV files and arrays.
 STATE_FIELDS = (
@@ -94,6 +96,44 @@ def crank_motion(initial_angle: float, velocity: float, acceleration: float,
             acceleration)
 
 
+def _closed_form(geometry: Geometry, cos2: Real, sin2: Real, omega2: Real, alpha2: Real,
+                 sqrt: Callable[[Real], Real]) -> tuple[Real, ...]:
+    """
+    Return (ux, uy, L3, omega4, alpha4, dL3/dt, d^2L3/dt^2): the formulas, written once.
+
+    Plain arithmetic on floats (``sqrt`` :func:`math.sqrt`, for :func:`solve_state`) or on
+    NumPy arrays (``sqrt`` :func:`numpy.sqrt`, for :func:`solve_states`): the same
+    operations in the same order on both paths.
+    """
+    crank = geometry.crank_length
+    offset = geometry.slider_offset
+    sign = geometry.branch_sign
+    dx = crank * cos2 - geometry.ground_length
+    dy = crank * sin2
+    r_squared = dx * dx + dy * dy
+    coupler = sqrt(r_squared - offset * offset)
+    signed_coupler = sign * coupler
+    # u = (L4 d + s L3 J d) / R^2, J d = (dy, -dx): one atan2, no singularity.
+    ux = (offset * dx + signed_coupler * dy) / r_squared
+    uy = (offset * dy - signed_coupler * dx) / r_squared
+    sin24 = sin2 * ux - cos2 * uy  # sin(theta2 - theta4)
+    cos24 = cos2 * ux + sin2 * uy  # cos(theta2 - theta4)
+
+    tip_speed = crank * omega2
+    omega4 = tip_speed * sin24 / signed_coupler
+    signed_coupler_velocity = tip_speed * cos24 - offset * omega4
+
+    tangential = crank * alpha2
+    centripetal = tip_speed * omega2
+    alpha4 = (tangential * sin24 + centripetal * cos24 - offset * omega4 * omega4
+              - 2.0 * signed_coupler_velocity * omega4) / signed_coupler
+    signed_coupler_acceleration = (tangential * cos24 - centripetal * sin24
+                                   - offset * alpha4
+                                   + signed_coupler * omega4 * omega4)
+    return (ux, uy, coupler, omega4, alpha4, sign * signed_coupler_velocity,
+            sign * signed_coupler_acceleration)
+
+
 def solve_state(geometry: Geometry, crank_angle: float,
                 crank_velocity: float = 0.0,
                 crank_acceleration: float = 0.0) -> MechanismState:
@@ -117,40 +157,12 @@ def solve_state(geometry: Geometry, crank_angle: float,
         Positions, velocities and accelerations; angles wrapped.
 
     """
-    ground = geometry.ground_length
-    crank = geometry.crank_length
-    offset = geometry.slider_offset
-    sign = 1.0 if geometry.assembly_branch == 'positive' else -1.0
-
-    cos2 = math.cos(crank_angle)
-    sin2 = math.sin(crank_angle)
-    dx = crank * cos2 - ground
-    dy = crank * sin2
-    r_squared = dx * dx + dy * dy
-    coupler = math.sqrt(r_squared - offset * offset)
-    signed_coupler = sign * coupler
-    # u = (L4 d + s L3 J d) / R^2, J d = (dy, -dx): one atan2, no singularity.
-    ux = (offset * dx + signed_coupler * dy) / r_squared
-    uy = (offset * dy - signed_coupler * dx) / r_squared
-    sin24 = sin2 * ux - cos2 * uy  # sin(theta2 - theta4)
-    cos24 = cos2 * ux + sin2 * uy  # cos(theta2 - theta4)
-
-    tip_speed = crank * crank_velocity
-    omega4 = tip_speed * sin24 / signed_coupler
-    signed_coupler_velocity = tip_speed * cos24 - offset * omega4
-
-    tangential = crank * crank_acceleration
-    centripetal = tip_speed * crank_velocity
-    alpha4 = (tangential * sin24 + centripetal * cos24 - offset * omega4 * omega4
-              - 2.0 * signed_coupler_velocity * omega4) / signed_coupler
-    signed_coupler_acceleration = (tangential * cos24 - centripetal * sin24
-                                   - offset * alpha4
-                                   + signed_coupler * omega4 * omega4)
+    ux, uy, coupler, omega4, alpha4, coupler_velocity, coupler_acceleration = _closed_form(
+        geometry, math.cos(crank_angle), math.sin(crank_angle), crank_velocity,
+        crank_acceleration, math.sqrt)
     return MechanismState(
         wrap_angle(crank_angle), crank_velocity, crank_acceleration,
-        math.atan2(uy, ux), omega4, alpha4,
-        coupler, sign * signed_coupler_velocity,
-        sign * signed_coupler_acceleration)
+        math.atan2(uy, ux), omega4, alpha4, coupler, coupler_velocity, coupler_acceleration)
 
 
 #: Samples per NumPy pass of :func:`solve_states`: small enough for the ~20
@@ -166,7 +178,8 @@ def solve_states(geometry: Geometry, crank_angle: ArrayLike,
     Vectorised :func:`solve_state` over broadcastable arrays.
 
     Returns a dict keyed by :data:`STATE_FIELDS` of float64 arrays of the
-    broadcast shape.  Agrees with :func:`solve_state` to rounding.
+    broadcast shape.  Agrees with :func:`solve_state` to rounding: the same formulas
+    (:func:`_closed_form`); NumPy's sine and cosine may differ from libm's in the last bit.
     """
     inputs = np.broadcast_arrays(np.asarray(crank_angle, dtype=np.float64),
                                  np.asarray(crank_velocity, dtype=np.float64),
@@ -184,45 +197,14 @@ def _solve_chunk(geometry: Geometry, theta2: NDArray[np.float64],
                  omega2: NDArray[np.float64], alpha2: NDArray[np.float64],
                  out: NDArray[np.float64]) -> None:
     """Fill ``out`` (one row per STATE_FIELDS entry) with the states of 1-D inputs."""
-    ground = geometry.ground_length
-    crank = geometry.crank_length
-    offset = geometry.slider_offset
-    sign = geometry.branch_sign
-
-    cos2 = np.cos(theta2)
-    sin2 = np.sin(theta2)
-    dx = crank * cos2 - ground
-    dy = crank * sin2
-    r_squared = dx * dx + dy * dy
-    coupler = np.sqrt(r_squared - offset * offset)
-    signed_coupler = sign * coupler
-    ux = (offset * dx + signed_coupler * dy) / r_squared
-    uy = (offset * dy - signed_coupler * dx) / r_squared
-    sin24 = sin2 * ux - cos2 * uy
-    cos24 = cos2 * ux + sin2 * uy
-
-    tip_speed = crank * omega2
-    omega4 = tip_speed * sin24 / signed_coupler
-    signed_coupler_velocity = tip_speed * cos24 - offset * omega4
-
-    tangential = crank * alpha2
-    centripetal = tip_speed * omega2
-    alpha4 = (tangential * sin24 + centripetal * cos24 - offset * omega4 * omega4
-              - 2.0 * signed_coupler_velocity * omega4) / signed_coupler
-    signed_coupler_acceleration = (tangential * cos24 - centripetal * sin24
-                                   - offset * alpha4
-                                   + signed_coupler * omega4 * omega4)
+    ux, uy, out[6], out[4], out[5], out[7], out[8] = _closed_form(
+        geometry, np.cos(theta2), np.sin(theta2), omega2, alpha2, np.sqrt)
     wrapped = np.pi - np.mod(np.pi - theta2, TWO_PI)
     inside = (theta2 > -np.pi) & (theta2 <= np.pi)
     out[0] = np.where(inside, theta2, np.where(wrapped == -np.pi, np.pi, wrapped))
     out[1] = omega2
     out[2] = alpha2
     out[3] = np.arctan2(uy, ux)
-    out[4] = omega4
-    out[5] = alpha4
-    out[6] = coupler
-    out[7] = sign * signed_coupler_velocity
-    out[8] = sign * signed_coupler_acceleration
 
 
 def loop_closure_residual(geometry: Geometry, state: MechanismState) -> float:
