@@ -127,6 +127,16 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
+def _within(name: str, values: ArrayLike, bounds: tuple[float, float], unit: str) -> Array:
+    """Return ``values`` as a float64 array; :class:`SuspensionError` if any is outside."""
+    array = np.asarray(values, dtype=np.float64)
+    low, high = bounds
+    if array.size and not (array.min() >= low and array.max() <= high):
+        raise SuspensionError(f'{name}: values outside the travel range '
+                              f'[{low!r}, {high!r}] {unit}')
+    return array
+
+
 class MacPhersonCorner:
     """
     One MacPherson corner, validated over its travel range.
@@ -308,20 +318,12 @@ class MacPhersonCorner:
     # -- NumPy paths ---------------------------------------------------------------
     def states(self, lower_arm_angle: ArrayLike) -> dict[str, Array]:
         """Vectorised :meth:`state`: a dict keyed by :data:`STATE_FIELDS`."""
-        angle = np.asarray(lower_arm_angle, dtype=np.float64)
-        low, high = self.lower_arm_angle_range
-        if angle.size and not (angle.min() >= low and angle.max() <= high):
-            raise SuspensionError(f'lower_arm_angle: values outside the travel range '
-                                  f'[{low!r}, {high!r}] rad')
-        return self._states(angle)
+        return self._states(_within('lower_arm_angle', lower_arm_angle,
+                                    self.lower_arm_angle_range, 'rad'))
 
     def states_at_wheel_travel(self, wheel_travel: ArrayLike) -> dict[str, Array]:
         """Vectorised :meth:`state_at_wheel_travel`."""
-        travel = np.asarray(wheel_travel, dtype=np.float64)
-        low, high = self.wheel_travel_range
-        if travel.size and not (travel.min() >= low and travel.max() <= high):
-            raise SuspensionError(f'wheel_travel: values outside the travel range '
-                                  f'[{low!r}, {high!r}] m')
+        travel = _within('wheel_travel', wheel_travel, self.wheel_travel_range, 'm')
         angle = np.polynomial.polynomial.polyval(
             (travel - self._guess_mid) * self._guess_scale, self._guess_coefficients[::-1])
         for _ in range(MAX_NEWTON_STEPS):
@@ -334,11 +336,7 @@ class MacPhersonCorner:
 
     def states_at_strut_length(self, strut_length: ArrayLike) -> dict[str, Array]:
         """Vectorised :meth:`state_at_strut_length`."""
-        strut = np.asarray(strut_length, dtype=np.float64)
-        shortest, longest = self.strut_length_range
-        if strut.size and not (strut.min() >= shortest and strut.max() <= longest):
-            raise SuspensionError(f'strut_length: values outside the travel range '
-                                  f'[{shortest!r}, {longest!r}] m')
+        strut = _within('strut_length', strut_length, self.strut_length_range, 'm')
         # theta2 from |AC|^2 = L3^2 + L4^2 = L1^2 + L2^2 - 2 L1 L2 cos(theta2), theta2 < 0.
         coupler = strut - self._k[11]
         ground, crank = self.ground_length, self.crank_length
