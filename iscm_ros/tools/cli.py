@@ -90,3 +90,21 @@ def write_csv_rows(path: str, header: str,
         stream.write(header + '\n')
         for row in zip(*(np.asarray(column).tolist() for column in columns)):
             stream.write(','.join(repr(float(value)) for value in row) + '\n')
+
+
+def value_ranges(values: dict[str, NDArray[np.float64]], fields: Sequence[str],
+                 where: NDArray[np.float64], where_name: str) -> dict[str, dict[str, float]]:
+    """
+    Return each field's extremes and where the sweep reaches them (a JSON summary's ranges).
+
+    ``{field: {'min', 'min_<where_name>', 'max', 'max_<where_name>'}}``: the first
+    sample of the smallest and of the largest value, with ``where`` (time, wheel travel)
+    there.
+    """
+    ranges = {}
+    for name in fields:
+        column = values[name]
+        low, high = int(np.argmin(column)), int(np.argmax(column))
+        ranges[name] = {'min': float(column[low]), f'min_{where_name}': float(where[low]),
+                        'max': float(column[high]), f'max_{where_name}': float(where[high])}
+    return ranges

@@ -45,7 +45,7 @@ from iscm_ros.parameters.corner import CornerConfig, load_corner_file
 from iscm_ros.suspension import (HARDPOINT_NAMES, MacPhersonCorner, STATE_FIELDS, SuspensionError,
                                  Travel)
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
-                                write_csv_rows, write_output)
+                                value_ranges, write_csv_rows, write_output)
 import numpy as np
 from numpy.typing import NDArray
 
@@ -116,12 +116,7 @@ def build_summary(config: CornerConfig, corner: MacPhersonCorner, states: States
                   travel_min: float, travel_max: float) -> dict[str, Any]:
     """Design values, the ISCM of the corner, output ranges and the mean motion ratio."""
     travel = states['wheel_travel']
-    ranges = {}
-    for name in STATE_FIELDS:
-        values = states[name]
-        low, high = int(np.argmin(values)), int(np.argmax(values))
-        ranges[name] = {'min': float(values[low]), 'min_wheel_travel': float(travel[low]),
-                        'max': float(values[high]), 'max_wheel_travel': float(travel[high])}
+    ranges = value_ranges(states, STATE_FIELDS, travel, 'wheel_travel')
     strut = states['strut_length']
     return {
         'side': corner.hardpoints.side,

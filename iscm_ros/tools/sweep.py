@@ -46,7 +46,7 @@ from iscm_ros.interface import UNITS
 from iscm_ros.kinematics import (crank_motion, Extreme, Geometry, limit_positions, solve_states,
                                  STATE_FIELDS)
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
-                                write_csv_rows, write_output)
+                                value_ranges, write_csv_rows, write_output)
 import numpy as np
 from numpy.typing import NDArray
 
@@ -278,12 +278,7 @@ def build_summary(config: parameters.NodeConfig, times: Array, states: States,
     """
     geometry = config.geometry
     limits = limit_positions(geometry)
-    ranges = {}
-    for name in OUTPUT_FIELDS:
-        values = states[name]
-        low, high = int(np.argmin(values)), int(np.argmax(values))
-        ranges[name] = {'min': float(values[low]), 'min_time': float(times[low]),
-                        'max': float(values[high]), 'max_time': float(times[high])}
+    ranges = value_ranges(states, OUTPUT_FIELDS, times, 'time')
     return {
         'geometry': {
             'ground_length': geometry.ground_length,
