@@ -51,7 +51,8 @@ DEFAULT_JOINT_NAMES = ('crank_joint', 'slider_joint', 'coupler_joint')
 CRANK_INDEX, SLIDER_INDEX, COUPLER_INDEX = range(3)
 #: Roles a followed ``drive.joint`` of iscm_node takes, each with its joint's index: the
 #: crank (its position is theta2: forward solve) or the coupler (L3: inverse solve).
-JOINT_ROLES = {'crank': CRANK_INDEX, 'coupler': COUPLER_INDEX}
+CRANK_ROLE, COUPLER_ROLE = 'crank', 'coupler'
+JOINT_ROLES = {CRANK_ROLE: CRANK_INDEX, COUPLER_ROLE: COUPLER_INDEX}
 
 #: Node name of the MacPherson corner (and the key of its section in a parameter file).
 MACPHERSON_NODE_NAME = 'macpherson_node'
@@ -68,7 +69,8 @@ LOWER_ARM_INDEX, STRUT_TOP_INDEX, STRUT_INDEX = range(3)
 #: Roles a followed ``drive.joint`` of macpherson_node takes, each with its joint's index:
 #: the lower arm (a ride-height sensor: forward solve) or the strut (a damper
 #: potentiometer: closed-form inverse).
-CORNER_JOINT_ROLES = {'lower_arm': LOWER_ARM_INDEX, 'strut': STRUT_INDEX}
+LOWER_ARM_ROLE, STRUT_ROLE = 'lower_arm', 'strut'
+CORNER_JOINT_ROLES = {LOWER_ARM_ROLE: LOWER_ARM_INDEX, STRUT_ROLE: STRUT_INDEX}
 
 #: MechanismState fields of JointState position and velocity, in joint order.
 JOINT_POSITION_FIELDS = ('crank_angle', 'slider_angle', 'coupler_length')

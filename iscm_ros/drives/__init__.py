@@ -17,14 +17,15 @@
 from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult, CornerInput
 from iscm_ros.drives.crank_drive import CrankDrive, CrankInput, DriveResult
 from iscm_ros.drives.estimator import Estimate, RateEstimator, smoothing_factor
+from iscm_ros.drives.followed_joint import FollowedJoint
 from iscm_ros.drives.oscillate import sine_motion, sine_motion_at_phase, sine_motions
 from iscm_ros.drives.sample_gate import Refusal, Sample, SampleGate, Verdict, WarningThrottle
 from iscm_ros.drives.timeout import ERROR_TIMEOUT_FACTOR, input_age, InputAge, Level
 
 __all__ = [
     'CornerDrive', 'CornerDriveResult', 'CornerInput', 'CrankDrive', 'CrankInput',
-    'DriveResult', 'ERROR_TIMEOUT_FACTOR', 'Estimate', 'input_age', 'InputAge', 'Level',
-    'RateEstimator', 'Refusal', 'Sample',
+    'DriveResult', 'ERROR_TIMEOUT_FACTOR', 'Estimate', 'FollowedJoint', 'input_age',
+    'InputAge', 'Level', 'RateEstimator', 'Refusal', 'Sample',
     'SampleGate', 'sine_motion', 'sine_motion_at_phase', 'sine_motions', 'smoothing_factor',
     'Verdict', 'WarningThrottle',
 ]

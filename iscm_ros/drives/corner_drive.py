@@ -38,12 +38,11 @@ a refusal.  Pure (every clock value is passed in); ROS-free.
 
 from __future__ import annotations
 
-from typing import NamedTuple, Optional, Sequence
+from typing import NamedTuple, Optional
 
-from iscm_ros.drives.estimator import RateEstimator
-from iscm_ros.drives.sample_gate import SampleGate, Verdict
-from iscm_ros.drives.timeout import input_age, InputAge
-from iscm_ros.interface import CORNER_JOINT_ROLES
+from iscm_ros.drives.followed_joint import FollowedJoint
+from iscm_ros.drives.sample_gate import Sample, Verdict
+from iscm_ros.interface import CORNER_JOINT_ROLES, LOWER_ARM_ROLE
 from iscm_ros.suspension.corner import CornerState, MacPhersonCorner
 
 
@@ -69,54 +68,35 @@ class CornerDriveResult(NamedTuple):
     verdict: Verdict
 
 
-class CornerDrive:
+class CornerDrive(FollowedJoint):
     """
     The joint_state drive of one macpherson_node.
 
-    ``role`` one of :data:`~iscm_ros.interface.CORNER_JOINT_ROLES`; ``joint``
-    (``drive.joint``), ``timeout``, ``cutoff_frequency`` and ``max_rate`` the ``drive.*``
-    parameters (``max_rate`` in rad/s for the lower arm, m/s for the strut); ``start_ns``
-    the node clock when the drive starts.
+    ``role`` one of :data:`~iscm_ros.interface.CORNER_JOINT_ROLES`; the rest as
+    :class:`~iscm_ros.drives.followed_joint.FollowedJoint` (``max_rate`` in rad/s for the
+    lower arm, m/s for the strut).
     """
+
+    roles = CORNER_JOINT_ROLES
+    result = CornerDriveResult
 
     def __init__(self, corner: MacPhersonCorner, role: str, joint: str, timeout: float,
                  cutoff_frequency: float, max_rate: float, start_ns: int) -> None:
-        if role not in CORNER_JOINT_ROLES:
-            raise ValueError(f'role = {role!r}: must be one of {tuple(CORNER_JOINT_ROLES)!r}')
-        self.role = role
-        self.timeout = timeout
-        self.start_ns = start_ns
-        self.last_receipt_ns: Optional[int] = None
-        self.gate = SampleGate(joint, 0.0, 0.0, max_rate)
-        self.estimator = RateEstimator(cutoff_frequency, timeout)
+        super().__init__(role, joint, timeout, cutoff_frequency, max_rate, start_ns)
         self.set_corner(corner)
-
-    def set_limits(self, timeout: float, cutoff_frequency: float, max_rate: float) -> None:
-        """Take new ``drive.timeout``, ``drive.cutoff_frequency``, ``drive.max_rate`` values."""
-        self.timeout = timeout
-        self.estimator.cutoff_frequency = cutoff_frequency
-        self.estimator.max_gap_ns = timeout * 1e9
-        self.gate.max_rate = max_rate
 
     def set_corner(self, corner: MacPhersonCorner) -> None:
         """Take a new corner (a runtime parameter change); the sample history stays."""
         self.corner = corner
-        if self.role == 'lower_arm':
+        if self.role == LOWER_ARM_ROLE:
             self.gate.lower, self.gate.upper = corner.lower_arm_angle_range
         else:
             self.gate.lower, self.gate.upper = corner.strut_length_range
 
-    def offer(self, stamp_ns: int, names: Sequence[str], positions: Sequence[float],
-              velocities: Sequence[float], receipt_ns: int) -> CornerDriveResult:
-        """Judge one message received at ``receipt_ns`` (node clock) and solve it if accepted."""
-        verdict = self.gate.offer(stamp_ns, names, positions, velocities)
-        sample = verdict.sample
-        if sample is None:
-            return CornerDriveResult(None, verdict)
-        self.last_receipt_ns = receipt_ns
+    def _solve(self, stamp_ns: int, sample: Sample) -> CornerInput:
         velocity = sample.velocity
         corner = self.corner
-        if self.role == 'lower_arm':
+        if self.role == LOWER_ARM_ROLE:
             state = corner.state(sample.position)
         else:
             state = corner.state_at_strut_length(sample.position)
@@ -124,10 +104,5 @@ class CornerDrive:
                 velocity /= -state.motion_ratio * corner.wheel_travel_rate(
                     state.lower_arm_angle)
         estimate = self.estimator.update(stamp_ns, state.lower_arm_angle, velocity)
-        return CornerDriveResult(CornerInput(stamp_ns, state, estimate.velocity,
-                                             estimate.acceleration,
-                                             estimate.velocity_estimated), verdict)
-
-    def age(self, now_ns: int) -> InputAge:
-        """Age and diagnostics level of the last accepted input at ``now_ns`` (node clock)."""
-        return input_age(now_ns, self.last_receipt_ns, self.start_ns, self.timeout)
+        return CornerInput(stamp_ns, state, estimate.velocity, estimate.acceleration,
+                           estimate.velocity_estimated)

@@ -27,13 +27,11 @@ nothing for a refusal.  Pure (every clock value is passed in); ROS-free.
 
 from __future__ import annotations
 
-import math
-from typing import NamedTuple, Optional, Sequence
+from typing import NamedTuple, Optional
 
-from iscm_ros.drives.estimator import RateEstimator
-from iscm_ros.drives.sample_gate import SampleGate, Verdict
-from iscm_ros.drives.timeout import input_age, InputAge
-from iscm_ros.interface import JOINT_ROLES
+from iscm_ros.drives.followed_joint import FollowedJoint
+from iscm_ros.drives.sample_gate import Sample, Verdict
+from iscm_ros.interface import COUPLER_ROLE, CRANK_ROLE, JOINT_ROLES
 from iscm_ros.kinematics.closed_form import TWO_PI
 from iscm_ros.kinematics.geometry import Geometry
 from iscm_ros.kinematics.inverse import (crank_angle_from_coupler_length,
@@ -62,57 +60,36 @@ class DriveResult(NamedTuple):
     verdict: Verdict
 
 
-class CrankDrive:
+class CrankDrive(FollowedJoint):
     """
     The joint_state drive of one iscm_node.
 
-    ``role`` one of :data:`~iscm_ros.interface.JOINT_ROLES`;
-    ``timeout``, ``cutoff_frequency``, ``max_rate`` and ``crank_side`` the ``drive.*``
-    parameters; ``start_ns`` the node clock when the drive starts.
+    ``role`` one of :data:`~iscm_ros.interface.JOINT_ROLES`; ``crank_side`` the
+    ``drive.*`` parameter; the rest as :class:`~iscm_ros.drives.followed_joint.FollowedJoint`.
     """
+
+    roles = JOINT_ROLES
+    result = DriveResult
 
     def __init__(self, geometry: Geometry, role: str, joint: str, crank_side: str,
                  timeout: float, cutoff_frequency: float, max_rate: float,
                  start_ns: int) -> None:
-        if role not in JOINT_ROLES:
-            raise ValueError(f'role = {role!r}: must be one of {tuple(JOINT_ROLES)!r}')
-        self.role = role
+        super().__init__(role, joint, timeout, cutoff_frequency, max_rate, start_ns,
+                         period=TWO_PI if role == CRANK_ROLE else None)
         self.crank_side = crank_side
-        self.timeout = timeout
-        self.start_ns = start_ns
-        self.last_receipt_ns: Optional[int] = None
-        if role == 'crank':
-            self.gate = SampleGate(joint, -math.inf, math.inf, max_rate, period=TWO_PI)
-        else:
-            self.gate = SampleGate(joint, 0.0, 0.0, max_rate)
-        self.estimator = RateEstimator(cutoff_frequency, timeout)
         self._last_angle: Optional[float] = None
         self.set_geometry(geometry)
-
-    def set_limits(self, timeout: float, cutoff_frequency: float, max_rate: float) -> None:
-        """Take new ``drive.timeout``, ``drive.cutoff_frequency``, ``drive.max_rate`` values."""
-        self.timeout = timeout
-        self.estimator.cutoff_frequency = cutoff_frequency
-        self.estimator.max_gap_ns = timeout * 1e9
-        self.gate.max_rate = max_rate
 
     def set_geometry(self, geometry: Geometry) -> None:
         """Take a new geometry (a runtime parameter change); the sample history stays."""
         self.geometry = geometry
-        if self.role == 'coupler':
+        if self.role == COUPLER_ROLE:
             self.gate.lower = geometry.min_coupler_length
             self.gate.upper = geometry.max_coupler_length
 
-    def offer(self, stamp_ns: int, names: Sequence[str], positions: Sequence[float],
-              velocities: Sequence[float], receipt_ns: int) -> DriveResult:
-        """Judge one message received at ``receipt_ns`` (node clock) and solve it if accepted."""
-        verdict = self.gate.offer(stamp_ns, names, positions, velocities)
-        sample = verdict.sample
-        if sample is None:
-            return DriveResult(None, verdict)
-        self.last_receipt_ns = receipt_ns
+    def _solve(self, stamp_ns: int, sample: Sample) -> CrankInput:
         velocity = sample.velocity
-        if self.role == 'crank':
+        if self.role == CRANK_ROLE:
             angle = sample.position
         else:
             angle = crank_angle_from_coupler_length(self.geometry, sample.position,
@@ -123,9 +100,5 @@ class CrankDrive:
                 velocity = velocity if observable else None
         self._last_angle = angle
         estimate = self.estimator.update(stamp_ns, angle, velocity)
-        return DriveResult(CrankInput(stamp_ns, angle, estimate.velocity, estimate.acceleration,
-                                      estimate.velocity_estimated), verdict)
-
-    def age(self, now_ns: int) -> InputAge:
-        """Age and diagnostics level of the last accepted input at ``now_ns`` (node clock)."""
-        return input_age(now_ns, self.last_receipt_ns, self.start_ns, self.timeout)
+        return CrankInput(stamp_ns, angle, estimate.velocity, estimate.acceleration,
+                          estimate.velocity_estimated)

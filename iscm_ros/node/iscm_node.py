@@ -60,6 +60,7 @@ from iscm_ros.node.markers import MechanismMarkers
 from iscm_ros.node.runtime import run
 from iscm_ros.node.state_publisher import StateLayout
 from iscm_ros.parameters import NodeConfig, SPECS
+from iscm_ros.parameters.drive import CLOCK_MODE, FOLLOW_MODE, OSCILLATE_MODE
 from iscm_ros.parameters.iscm_node import TABLE
 from rclpy.node import Node
 
@@ -67,7 +68,7 @@ from rclpy.node import Node
 LOOP_CLOSURE_TOLERANCE = 1e-9
 RUNTIME_CRANK_PARAMETERS = ('crank_velocity', 'crank_acceleration')
 #: Per drive.mode, the parameters whose change re-anchors the timeline.
-RETIMING_PARAMETERS = {'clock': RUNTIME_CRANK_PARAMETERS, 'oscillate': ('drive.frequency',)}
+RETIMING_PARAMETERS = {CLOCK_MODE: RUNTIME_CRANK_PARAMETERS, OSCILLATE_MODE: ('drive.frequency',)}
 #: Time-derivative order of each Float64 topic: what a driven sample may not know yet.
 FLOAT_TOPIC_ORDERS = {
     'coupler_length': 0, 'coupler_velocity': 1, 'coupler_acceleration': 2,
@@ -88,9 +89,7 @@ class IscmNode(ManagedNode, Node):
     """
     Publishes joint_states and the Float64 state topics of one ISCM.
 
-    A plain Node unless the read-only parameter ``managed`` is true: only then does it
-    initialise its lifecycle part (state machine and ``~/change_state`` services).  Its
-    parts of the node skeleton (:mod:`iscm_ros.node.managed`) are below.
+    Below, its parts of the node skeleton (:class:`~iscm_ros.node.managed.ManagedNode`).
     """
 
     table = TABLE
@@ -102,7 +101,7 @@ class IscmNode(ManagedNode, Node):
 
     # --- parts ----------------------------------------------------------------------------
     def _prepare(self, config: NodeConfig) -> None:
-        self._oscillate = config.drive.mode == 'oscillate'
+        self._oscillate = config.drive.mode == OSCILLATE_MODE
 
     def _timeline_motion(self, config: NodeConfig) -> tuple[float, float, float]:
         # clock: theta2(t); oscillate: the sine's phase 2 pi f t.
@@ -172,17 +171,17 @@ class IscmNode(ManagedNode, Node):
 
 def _timeline_motion(config: NodeConfig) -> tuple[float, float, float]:
     """Return the timeline's (start, rate, acceleration): the crank's, or the sine's phase."""
-    if config.drive.mode == 'oscillate':
+    if config.drive.mode == OSCILLATE_MODE:
         return 0.0, TWO_PI * config.drive.frequency, 0.0
     return config.initial_crank_angle, config.crank_velocity, config.crank_acceleration
 
 
 def _describe_drive(config: NodeConfig) -> str:
     drive = config.drive
-    if drive.mode == 'oscillate':
+    if drive.mode == OSCILLATE_MODE:
         return (f'; drive oscillate: theta2 = {drive.offset} rad + {drive.amplitude} rad '
                 f'sin(2 pi {drive.frequency} Hz t)')
-    if drive.mode == 'joint_state':
+    if drive.mode == FOLLOW_MODE:
         return (f'; drive joint_state: {drive.joint} ({drive.role}, crank_side '
                 f'{drive.crank_side}) on drive_joint_states, timeout {drive.timeout} s, '
                 f'cutoff {drive.cutoff_frequency} Hz, max_rate {drive.max_rate} /s')

@@ -65,6 +65,7 @@ from iscm_ros.node.macpherson_markers import MacPhersonMarkers
 from iscm_ros.node.managed import ManagedNode, Unpublishable
 from iscm_ros.node.runtime import run
 from iscm_ros.node.state_publisher import StateLayout
+from iscm_ros.parameters.drive import FOLLOW_MODE
 from iscm_ros.parameters.macpherson_node import MacPhersonConfig, SPECS, TABLE
 from iscm_ros.suspension import CornerState, MacPhersonCorner, SuspensionError
 from rclpy.node import Node
@@ -122,9 +123,7 @@ class MacPhersonNode(ManagedNode, Node):
     """
     Publishes joint_states and the Float64 outputs of one MacPherson corner.
 
-    A plain Node unless the read-only parameter ``managed`` is true: only then does it
-    initialise its lifecycle part (state machine and ``~/change_state`` services).  Its
-    parts of the node skeleton (:mod:`iscm_ros.node.managed`) are below.
+    Below, its parts of the node skeleton (:class:`~iscm_ros.node.managed.ManagedNode`).
     """
 
     table = TABLE
@@ -193,7 +192,7 @@ class MacPhersonNode(ManagedNode, Node):
     def _describe(self) -> str:
         config = self._config
         corner, drive, follow = config.corner, config.drive, config.joint_drive
-        if follow.mode == 'joint_state':
+        if follow.mode == FOLLOW_MODE:
             motion = (f'drive joint_state: {follow.joint} ({follow.role}) on '
                       f'drive_joint_states, timeout {follow.timeout} s, cutoff '
                       f'{follow.cutoff_frequency} Hz, max_rate {follow.max_rate} /s')

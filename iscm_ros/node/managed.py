@@ -125,7 +125,12 @@ class Unpublishable(Exception):
 
 
 class ManagedNode(LifecycleNodeMixin):
-    """The skeleton over the parts above; a node is ``class N(ManagedNode, Node)``."""
+    """
+    The skeleton over the parts above; a node is ``class N(ManagedNode, Node)``.
+
+    A plain Node unless the read-only parameter ``managed`` is true: only then does it
+    initialise its lifecycle part (state machine and ``~/change_state`` services).
+    """
 
     # --- the node's parts -----------------------------------------------------------------
     table: ClassVar[NodeTable]

@@ -35,7 +35,7 @@ from typing import Any, Mapping
 
 from iscm_ros.drives.oscillate import sine_motion
 from iscm_ros.interface import LOWER_ARM_INDEX, MACPHERSON_JOINT_NAMES, MACPHERSON_NODE_NAME
-from iscm_ros.parameters.drive import drive_parameters
+from iscm_ros.parameters.drive import CLOCK_MODE, drive_parameters, FOLLOW_MODE
 from iscm_ros.parameters.ros_yaml import load_parameter_file
 from iscm_ros.parameters.spec import (check_values, ConfigError, index, ParameterSpec, plain,
                                       refusal, unknown_parameter_warnings)
@@ -60,7 +60,7 @@ HARDPOINT_RULE = ('[y, z] at design, ISO 8855 front view (y left, z up, origin o
 SHAKER_RULE = ('shaker rig, wheel_travel = offset + amplitude sin(2 pi frequency t), inside '
                '[-travel.rebound, travel.bump]')
 #: macpherson_node's drives: the shaker rig (default) and a followed joint.
-DRIVE_MODES = ('clock', 'joint_state')
+DRIVE_MODES = (CLOCK_MODE, FOLLOW_MODE)
 JOINT_RULE = ('the lower-arm joint (forward solve, a ride-height sensor) or the strut joint '
               '(inverse solve, a damper potentiometer) of joint_names')
 MAX_RATE_RULE = 'rad/s for the lower arm, m/s for the strut'

@@ -45,15 +45,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
-from iscm_ros.interface import (CORNER_JOINT_ROLES, CRANK_INDEX, DEFAULT_JOINT_NAMES,
-                                JOINT_ROLES)
+from iscm_ros.interface import (COUPLER_ROLE, CRANK_INDEX, CRANK_ROLE, DEFAULT_JOINT_NAMES,
+                                LOWER_ARM_ROLE, STRUT_ROLE)
 from iscm_ros.kinematics.inverse import CRANK_SIDES
 from iscm_ros.parameters.spec import not_blank, ParameterSpec, refusal
 
+#: The modes of ``drive.mode``: the node clock's motion (the default), iscm_node's sine,
+#: and following ``drive_joint_states`` (one sample per accepted message, no timer).
+CLOCK_MODE, OSCILLATE_MODE, FOLLOW_MODE = 'clock', 'oscillate', 'joint_state'
 #: Every value ``drive.mode`` takes on some node.
-DRIVE_MODES = ('clock', 'oscillate', 'joint_state')
-#: The mode that follows ``drive_joint_states`` (one sample per accepted message, no timer).
-FOLLOW_MODE = 'joint_state'
+DRIVE_MODES = (CLOCK_MODE, OSCILLATE_MODE, FOLLOW_MODE)
 DRIVE_PREFIX = 'drive.'
 #: drive.* parameters the joint_state drive takes at runtime (its ``set_limits``).
 DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')
@@ -140,8 +141,8 @@ def drive_joint_role(joint: str, crank_joint: str, coupler_joint: str) -> str:
 
     'crank': the position is theta2 (forward solve); 'coupler': it is L3 (inverse solve).
     """
-    crank, coupler = JOINT_ROLES
-    return _joint_role(joint, (crank, 'crank', crank_joint), (coupler, 'coupler', coupler_joint))
+    return _joint_role(joint, (CRANK_ROLE, 'crank', crank_joint),
+                       (COUPLER_ROLE, 'coupler', coupler_joint))
 
 
 def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str:
@@ -150,6 +151,5 @@ def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str
 
     'lower_arm': the position is lower_arm_angle (forward); 'strut': strut_length (inverse).
     """
-    lower_arm, strut = CORNER_JOINT_ROLES
-    return _joint_role(joint, (lower_arm, 'lower-arm', lower_arm_joint),
-                       (strut, 'strut', strut_joint))
+    return _joint_role(joint, (LOWER_ARM_ROLE, 'lower-arm', lower_arm_joint),
+                       (STRUT_ROLE, 'strut', strut_joint))
