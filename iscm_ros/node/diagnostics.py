@@ -65,7 +65,7 @@ except for the message types.
 from __future__ import annotations
 
 import math
-from typing import Mapping, NamedTuple, Optional, Sequence, TYPE_CHECKING
+from typing import Mapping, NamedTuple, Optional, Protocol, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -75,9 +75,6 @@ from iscm_ros.kinematics import MechanismState
 from iscm_ros.parameters import NodeConfig
 from iscm_ros.parameters.macpherson_node import MacPhersonConfig
 import numpy as np
-
-if TYPE_CHECKING:  # the sample type is the node's; the status reads its wheel_travel
-    from iscm_ros.node.macpherson_node import CornerSample
 
 WARN_RATE_FRACTION = 0.95
 ERROR_RATE_FRACTION = 0.50
@@ -356,9 +353,15 @@ def build_status(name: str, hardware_id: str, config: NodeConfig, rate_stats: Ra
                    drive)
 
 
+class CornerTravel(Protocol):
+    """What the corner's status reads of a sample (macpherson_node's CornerSample)."""
+
+    wheel_travel: float
+
+
 def build_corner_status(name: str, hardware_id: str, config: MacPhersonConfig,
                         stats: RateStats, guarded_samples: int,
-                        sample: Optional[CornerSample],
+                        sample: Optional[CornerTravel],
                         lifecycle_state: Optional[str] = None,
                         drive: Optional[DriveHealth] = None) -> DiagnosticStatus:
     """
