@@ -569,9 +569,15 @@ def test_build_config_fuzz_plausible(values):
     """Mostly-valid sets: success exactly when the geometry turns fully."""
     merged = dict(GOOD_LENGTHS)
     merged.update({k: v for k, v in values.items() if k in GOOD_LENGTHS})
-    turns = merged['slider_offset'] < abs(merged['ground_length'] - merged['crank_length'])
-    if not turns:
+    ground, crank, offset = (merged[name] for name in ('ground_length', 'crank_length',
+                                                       'slider_offset'))
+    gap = abs(ground - crank)
+    if not offset < gap:
         assert 'slider_offset < |ground_length - crank_length|' in config_error(values)
+        return
+    if not math.sqrt((gap - offset) * (gap + offset)) >= MIN_COUPLER_FRACTION * (ground + crank):
+        # It turns, but its shortest coupler would be lost to rounding.
+        assert 'is too close to |ground_length - crank_length|' in config_error(values)
         return
     config = build_config(values)
     state = solve_state(config.geometry, config.initial_crank_angle, config.crank_velocity,
