@@ -44,13 +44,13 @@ from typing import Any, Optional, Sequence
 
 from iscm_ros.interface import MACPHERSON_NODE_NAME
 from iscm_ros.parameters import ConfigError, load_parameter_file
+from iscm_ros.parameters.corner import build_corner_config, unknown_corner_parameters
 from iscm_ros.ride import (build_ride_parameters, build_road, check_covers, HISTORY_FIELDS,
                            QuarterCar, RideError, RideHistory, simulate, static_equilibrium,
                            unknown_ride_parameters)
 from iscm_ros.ride.linear import linear_modes, ride_rate, wheel_rate
 from iscm_ros.ride.metrics import ride_metrics
-from iscm_ros.suspension import (build_corner_config, SuspensionError,
-                                 unknown_corner_parameters)
+from iscm_ros.suspension import SuspensionError
 from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
                                 write_csv_rows, write_output)
 

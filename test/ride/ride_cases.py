@@ -16,7 +16,7 @@
 
 from pathlib import Path
 
-from iscm_ros.suspension import load_corner_file
+from iscm_ros.parameters.corner import load_corner_file
 
 REPO = Path(__file__).resolve().parents[2]
 QUARTER_CAR = str(REPO / 'config' / 'quarter_car.yaml')
