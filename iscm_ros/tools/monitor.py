@@ -42,16 +42,17 @@ import argparse
 from collections import deque
 import math
 import os
-import signal
 import sys
 import time
 from typing import Any, Deque, Optional, Sequence, TextIO
 
 from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_STATES_TOPIC,
                                 JOINT_VELOCITY_FIELDS, STATE_TOPICS, UNITS)
+from iscm_ros.node.shutdown import ros_session, STOP, StopRequest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -357,58 +358,53 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     _check_arguments(parser, args)
     names = topic_names(args.namespace)
 
-    stop = []
+    with STOP.handling():
+        return _monitor(arguments, args, names, STOP)
 
-    def request_stop(signum: int, frame: Any) -> None:
-        stop.append(signum)
 
-    previous = {sig: signal.signal(sig, request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
-    context = Context()
-    node = executor = None
+def _monitor(arguments: list[str], args: argparse.Namespace, names: dict[str, str],
+             stop: StopRequest) -> int:
     try:
-        rclpy.init(args=['iscm-monitor'] + arguments, context=context,
-                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        node = rclpy.create_node(f'iscm_monitor_{os.getpid()}', context=context,
-                                 start_parameter_services=False)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        state = MonitorState()
-        # Best effort is compatible with reliable and best-effort publishers alike.
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
-                         reliability=ReliabilityPolicy.BEST_EFFORT)
-
-        def on_joint_state(message: JointState, info: dict) -> None:
-            stamp = message.header.stamp
-            state.add_joint_state(
-                JointValues(stamp.sec * 1_000_000_000 + stamp.nanosec, message.name,
-                            message.position, message.velocity),
-                info.get('publication_sequence_number'), time.monotonic())
-
-        node.create_subscription(JointState, names[JOINT_STATES_TOPIC], on_joint_state, qos)
-        for topic in FLOAT_TOPICS:
-            def on_float(message: Float64, info: dict, topic: str = topic) -> None:
-                state.add_float(topic, message.data, info.get('publication_sequence_number'),
-                                time.monotonic())
-
-            node.create_subscription(Float64, names[topic], on_float, qos)
-        return _run(args, state, names, executor, stop)
+        with ros_session(rclpy, ['iscm-monitor'] + arguments, Context()) as session:
+            stop.checkpoint()  # stopped before the node exists: nothing to finish
+            node = session.add_node(rclpy.create_node(
+                f'iscm_monitor_{os.getpid()}', context=session.context,
+                start_parameter_services=False))
+            executor = session.add_executor(SingleThreadedExecutor(context=session.context))
+            executor.add_node(node)
+            state = MonitorState()
+            _subscribe(node, names, state)
+            return _run(args, state, names, executor, stop)
     except Exception as error:  # one line, not a traceback
-        if stop:
+        if stop.requested:
             return 0
         print(f'iscm-monitor: error: {" ".join(str(error).split())}', file=sys.stderr)
         return 2
-    finally:
-        if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown(context=context)
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+
+
+def _subscribe(node: Node, names: dict[str, str], state: MonitorState) -> None:
+    # Best effort is compatible with reliable and best-effort publishers alike.
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=50,
+                     reliability=ReliabilityPolicy.BEST_EFFORT)
+
+    def on_joint_state(message: JointState, info: dict) -> None:
+        stamp = message.header.stamp
+        state.add_joint_state(
+            JointValues(stamp.sec * 1_000_000_000 + stamp.nanosec, message.name,
+                        message.position, message.velocity),
+            info.get('publication_sequence_number'), time.monotonic())
+
+    node.create_subscription(JointState, names[JOINT_STATES_TOPIC], on_joint_state, qos)
+    for topic in FLOAT_TOPICS:
+        def on_float(message: Float64, info: dict, topic: str = topic) -> None:
+            state.add_float(topic, message.data, info.get('publication_sequence_number'),
+                            time.monotonic())
+
+        node.create_subscription(Float64, names[topic], on_float, qos)
 
 
 def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],
-         executor: Executor, stop: list) -> int:
+         executor: Executor, stop: StopRequest) -> int:
     start = time.monotonic()
     period = 1.0 / args.rate
     next_refresh = start + min(period, 0.5)
@@ -416,7 +412,7 @@ def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],
     header = (f'iscm-monitor  namespace {names[JOINT_STATES_TOPIC].rsplit("/", 1)[0] or "/"}  '
               f'ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}  (Ctrl-C to quit)')
     try:
-        while not stop:
+        while not stop.requested:
             executor.spin_once(timeout_sec=0.02)
             now = time.monotonic()
             if args.once:
@@ -436,8 +432,6 @@ def _run(args: argparse.Namespace, state: MonitorState, names: dict[str, str],
         # Output piped into e.g. `head`, which has gone: nothing more to say.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return 0
-    except KeyboardInterrupt:
         return 0
     return 0
 
