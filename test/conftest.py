@@ -38,6 +38,7 @@ settings.register_profile('ci', derandomize=True, print_blob=True)
 if os.environ.get('CI'):
     settings.load_profile('ci')
 
+
 def pytest_addoption(parser: pytest.Parser) -> None:
     """Add ``--long``: run the on-demand tests (marked ``long``) too."""
     parser.addoption('--long', action='store_true', default=False,

@@ -15,7 +15,8 @@
 """
 The package's layers import only downwards, read from every module's source with ast.
 
-Order, lowest first: kinematics < suspension < ride < drives < parameters < node < tools.
+Order, lowest first: kinematics < suspension < ride < drives < parameters < node < tools
+< entry_points (the console_scripts table, which starts nodes and tools).
 A module may import its own layer and any lower one; ``iscm_ros/interface.py`` and
 ``iscm_ros/__init__.py`` are the shared base every layer may import, and they import no
 layer.  Every import counts: at module level or inside a function, absolute or relative,
@@ -31,8 +32,10 @@ import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = 'iscm_ros'
-#: The layers, lowest first ('ride', the quarter-car package to come, has its place).
-LAYERS = ('kinematics', 'suspension', 'ride', 'drives', 'parameters', 'node', 'tools')
+#: The layers, lowest first ('ride', the quarter-car package, has its place); on top,
+#: ``entry_points.py``, setup.py's console_scripts, which start the nodes and the tools.
+LAYERS = ('kinematics', 'suspension', 'ride', 'drives', 'parameters', 'node', 'tools',
+          'entry_points')
 #: Modules of no layer that any layer may import; they import no layer themselves.
 BASE = (PACKAGE, f'{PACKAGE}.interface')
 BASE_RANK = -1
