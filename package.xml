@@ -26,6 +26,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-mcap-ros2-support-pip</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
 
@@ -37,6 +39,7 @@
   <test_depend>python3-packaging</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pytest-xdist</test_depend>
+  <test_depend>python3-rosbags-pip</test_depend>
   <test_depend>python3-yourdfpy-pip</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
 

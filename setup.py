@@ -47,10 +47,11 @@ setup(
     package_data={package_name: ['py.typed', 'tools/bench/floor.c']},
     data_files=data_files,
     # The same dependencies as package.xml (test/lint/test_package_dependencies.py).
-    install_requires=['setuptools', 'matplotlib', 'numpy', 'pillow', 'pyyaml', 'scipy'],
+    install_requires=['setuptools', 'matplotlib', 'mcap', 'mcap-ros2-support', 'numpy', 'pillow',
+                      'pyyaml', 'scipy'],
     extras_require={
         'test': ['catkin_pkg', 'hypothesis', 'lxml', 'packaging', 'pytest', 'pytest-xdist',
-                 'yourdfpy'],
+                 'rosbags', 'yourdfpy'],
     },
     zip_safe=True,
     maintainer='iscm_ros developers',
@@ -77,7 +78,10 @@ setup(
             'macpherson-urdf = iscm_ros.entry_points:macpherson_urdf',
             'iscm-suspension = iscm_ros.entry_points:iscm_suspension',
             'iscm-replay = iscm_ros.entry_points:iscm_replay',
+            'iscm-record = iscm_ros.entry_points:iscm_record',
             'iscm-ride = iscm_ros.entry_points:iscm_ride',
+            'iscm-skyhook = iscm_ros.entry_points:iscm_skyhook',
+            'iscm-ride-tradeoff = iscm_ros.entry_points:iscm_ride_tradeoff',
         ],
     },
 )

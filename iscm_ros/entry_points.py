@@ -18,9 +18,9 @@ The installed executables (setup.py's console_scripts): each handles SIGINT and 
 Every entry here installs :data:`~iscm_ros.node.shutdown.STOP` before its module (rclpy,
 NumPy, matplotlib: up to half a second) is imported, so no signal at any moment of a
 process's life ends it with a traceback (:mod:`iscm_ros.node.shutdown`).  Executables that
-run until stopped (the nodes, iscm-replay, iscm-monitor) finish what they do and exit 0;
-the tools that compute a result are *abortable*: a signal ends them at once, with
-128 + its number and no half-written output.
+run until stopped (the nodes, iscm-replay, iscm-monitor, iscm-record, iscm-skyhook) finish
+what they do and exit 0; the tools that compute a result are *abortable*: a signal ends
+them at once, with 128 + its number and no half-written output.
 """
 
 from __future__ import annotations
@@ -35,12 +35,15 @@ EXECUTABLES: dict[str, tuple[str, bool]] = {
     'macpherson_node': ('iscm_ros.node.macpherson_node', False),
     'iscm-replay': ('iscm_ros.tools.replay', False),
     'iscm-monitor': ('iscm_ros.tools.monitor', False),
+    'iscm-record': ('iscm_ros.tools.record', False),
     'iscm-sweep': ('iscm_ros.tools.sweep', True),
     'iscm-suspension': ('iscm_ros.tools.suspension_sweep', True),
     'iscm-urdf': ('iscm_ros.tools.urdf', True),
     'macpherson-urdf': ('iscm_ros.tools.macpherson_urdf', True),
     'iscm-bench': ('iscm_ros.tools.bench', True),
     'iscm-ride': ('iscm_ros.tools.ride', True),
+    'iscm-skyhook': ('iscm_ros.tools.skyhook', False),
+    'iscm-ride-tradeoff': ('iscm_ros.tools.ride_tradeoff', True),
 }
 
 
@@ -59,9 +62,12 @@ iscm_node = _entry('iscm_node')
 macpherson_node = _entry('macpherson_node')
 iscm_replay = _entry('iscm-replay')
 iscm_monitor = _entry('iscm-monitor')
+iscm_record = _entry('iscm-record')
 iscm_sweep = _entry('iscm-sweep')
 iscm_suspension = _entry('iscm-suspension')
 iscm_urdf = _entry('iscm-urdf')
 macpherson_urdf = _entry('macpherson-urdf')
 iscm_bench = _entry('iscm-bench')
 iscm_ride = _entry('iscm-ride')
+iscm_skyhook = _entry('iscm-skyhook')
+iscm_ride_tradeoff = _entry('iscm-ride-tradeoff')

@@ -71,6 +71,11 @@ LOWER_ARM_INDEX, STRUT_TOP_INDEX, STRUT_INDEX = range(3)
 #: potentiometer: closed-form inverse).
 LOWER_ARM_ROLE, STRUT_ROLE = 'lower_arm', 'strut'
 CORNER_JOINT_ROLES = {LOWER_ARM_ROLE: LOWER_ARM_INDEX, STRUT_ROLE: STRUT_INDEX}
+#: drive.mode road: the ride plant's extra Float64 outputs and its two inputs (Float64).
+MACPHERSON_RIDE_TOPICS = ('body_heave', 'body_velocity', 'body_acceleration', 'tyre_force',
+                          'strut_force', 'road_height')
+STRUT_FORCE_COMMAND_TOPIC = 'strut_force_command'
+ROAD_HEIGHT_COMMAND_TOPIC = 'road_height_command'
 
 #: MechanismState fields of JointState position and velocity, in joint order.
 JOINT_POSITION_FIELDS = ('crank_angle', 'slider_angle', 'coupler_length')

@@ -48,75 +48,47 @@ message's, else estimated) the velocities are left out: an empty JointState velo
 fresh drive (sample history and counts start again) and deactivate destroys it.  Every
 publisher and the drive subscription take ``qos_overrides.*`` (rclpy's
 ``QoSOverridingOptions``).
+
+``drive.mode: road`` makes it a live ride plant (docs/ride_node.md): the quarter car of
+:mod:`iscm_ros.ride` stepped on its own grid by :class:`~iscm_ros.ride.plant.RidePlant`,
+with ``strut_force_command`` and, for ``road.profile: topic``, ``road_height_command`` as
+inputs and six more Float64 outputs; the wiring is :mod:`iscm_ros.node.ride_plant`, and
+to the skeleton it is a self-timed timer mode (no timeline; ``_step_tick``).
 """
 
 from __future__ import annotations
 
 import math
 import sys
-from typing import NamedTuple, Optional
+from typing import Any, Optional
 
 from iscm_ros.drives import sine_motion_at_phase
 from iscm_ros.drives.corner_drive import CornerDrive, CornerDriveResult
 from iscm_ros.interface import MACPHERSON_FLOAT_TOPICS, MACPHERSON_NODE_NAME
 from iscm_ros.kinematics.closed_form import TWO_PI
+from iscm_ros.node.corner_sample import (corner_sample, CornerSample, FLOAT_TOPIC_ORDERS,
+                                         is_publishable, JOINT_POSITION_FIELDS,
+                                         JOINT_VELOCITY_FIELDS, TRAVEL_TOLERANCE)
 from iscm_ros.node.diagnostics import build_corner_status
 from iscm_ros.node.macpherson_markers import MacPhersonMarkers
 from iscm_ros.node.managed import ManagedNode, Unpublishable
+from iscm_ros.node.ride_plant import (ROAD_FLOAT_TOPICS, road_sample, road_status,
+                                      ROAD_TOPIC_ORDERS, RoadDrive, RoadSample)
 from iscm_ros.node.runtime import run
 from iscm_ros.node.state_publisher import StateLayout
 from iscm_ros.parameters.drive import FOLLOW_MODE
 from iscm_ros.parameters.macpherson_node import MacPhersonConfig, SPECS, TABLE
-from iscm_ros.suspension import CornerState, MacPhersonCorner, SuspensionError
+from iscm_ros.parameters.ride_node import road_runtime_refusal
+from iscm_ros.suspension import SuspensionError
 from rclpy.node import Node
 
-#: A solve whose wheel travel misses the shaker's by more than this [m] is never published.
-TRAVEL_TOLERANCE = 1e-12
+__all__ = ['corner_sample', 'CornerSample', 'FLOAT_TOPIC_ORDERS', 'is_publishable',
+           'JOINT_POSITION_FIELDS', 'JOINT_VELOCITY_FIELDS', 'MacPhersonNode', 'main',
+           'ROAD_LAYOUT', 'TRAVEL_TOLERANCE']
 
-
-class CornerSample(NamedTuple):
-    """What one tick publishes: the joints, their velocities and the corner outputs (SI)."""
-
-    lower_arm_angle: float
-    strut_top_angle: float
-    strut_length: float
-    lower_arm_velocity: float
-    strut_top_velocity: float
-    strut_velocity: float
-    wheel_travel: float
-    motion_ratio: float
-    camber_angle: float
-    camber_gain: float
-    half_track: float
-    roll_center_height: float
-    kingpin_inclination: float
-    scrub_radius: float
-
-
-#: CornerSample fields of JointState position and velocity, in joint order.
-JOINT_POSITION_FIELDS = ('lower_arm_angle', 'strut_top_angle', 'strut_length')
-JOINT_VELOCITY_FIELDS = ('lower_arm_velocity', 'strut_top_velocity', 'strut_velocity')
-#: Float64 topics that are time derivatives (left out until the rate is known); the rest,
-#: motion_ratio and camber_gain included (derivatives over the travel), are positions.
-FLOAT_TOPIC_ORDERS = {topic: int(topic == 'strut_velocity') for topic in MACPHERSON_FLOAT_TOPICS}
-
-
-def corner_sample(corner: MacPhersonCorner, design_camber: float, state: CornerState,
-                  travel_velocity: float) -> CornerSample:
-    """Return the sample of ``state`` moving at ``travel_velocity`` [m/s] (chain rule)."""
-    return CornerSample(
-        state.lower_arm_angle, design_camber - state.camber_angle, state.strut_length,
-        travel_velocity / corner.wheel_travel_rate(state.lower_arm_angle),
-        -state.camber_gain * travel_velocity, -state.motion_ratio * travel_velocity,
-        state.wheel_travel, state.motion_ratio, state.camber_angle, state.camber_gain,
-        state.half_track, state.roll_center_height, state.kingpin_inclination,
-        state.scrub_radius)
-
-
-def is_publishable(sample: CornerSample, wheel_travel: float) -> bool:
-    """Return True when every field is finite and the solve reached the shaker's travel."""
-    return all(math.isfinite(value) for value in sample) and (
-        abs(sample.wheel_travel - wheel_travel) <= TRAVEL_TOLERANCE)
+#: drive.mode road's state topics: the corner's and the plant's.
+ROAD_LAYOUT = StateLayout(RoadSample._fields, JOINT_POSITION_FIELDS, JOINT_VELOCITY_FIELDS,
+                          ROAD_FLOAT_TOPICS, ROAD_TOPIC_ORDERS)
 
 
 class MacPhersonNode(ManagedNode, Node):
@@ -133,12 +105,22 @@ class MacPhersonNode(ManagedNode, Node):
     diagnostics_name = 'corner kinematics'
     motion_name = 'shaker'
 
+    #: drive.mode road: the plant, its inputs and its time anchor; else None.
+    _road: Optional[RoadDrive] = None
+
     # --- parts ----------------------------------------------------------------------------
+    def _layout(self, config: MacPhersonConfig) -> StateLayout:
+        return self.layout if config.road is None else ROAD_LAYOUT
+
     def _prepare(self, config: MacPhersonConfig) -> None:
         self._design_camber = config.corner.state(0.0).camber_angle
+        self._road = None if config.road is None else RoadDrive(self, config)
 
-    def _timeline_motion(self, config: MacPhersonConfig) -> tuple[float, float, float]:
-        # The shaker's phase 2 pi f t as a crank angle.
+    def _timeline_motion(self, config: MacPhersonConfig) -> Optional[tuple[float, float,
+                                                                           float]]:
+        # The shaker's phase 2 pi f t as a crank angle; the road plant keeps its own time.
+        if config.road is not None:
+            return None
         return 0.0, TWO_PI * config.drive.frequency, 0.0
 
     def _create_markers(self, config: MacPhersonConfig) -> MacPhersonMarkers:
@@ -165,6 +147,32 @@ class MacPhersonNode(ManagedNode, Node):
             raise Unpublishable(sample, f' at wheel_travel {travel!r} m')
         return sample
 
+    def _step_tick(self, now_ns: int) -> Optional[tuple[int, RoadSample]]:
+        # drive.mode road: step the plant to now, its state at its grid time.
+        stamp_ns = self._road.advance(now_ns)
+        if stamp_ns is None:
+            return None
+        sample = road_sample(self._config.corner, self._design_camber,
+                             self._road.plant.output())
+        if not all(math.isfinite(value) for value in sample):
+            raise Unpublishable(sample)
+        return stamp_ns, sample
+
+    def _start_inputs(self) -> None:
+        if self._road is not None:
+            self._road.start_inputs()
+
+    def _stop_inputs(self) -> None:
+        if self._road is not None:
+            self._road.destroy()
+
+    def _runtime_refusal(self, values: dict[str, Any]) -> Optional[str]:
+        return None if self._config.road is None else road_runtime_refusal(values)
+
+    def _add_status(self, status: Any, now_ns: int) -> None:
+        if self._road is not None:
+            road_status(status, self._road, now_ns)
+
     def _solve_input(self, result: CornerDriveResult) -> tuple[int, CornerSample, int]:
         accepted = result.corner
         corner, state = self._config.corner, accepted.state
@@ -182,17 +190,26 @@ class MacPhersonNode(ManagedNode, Node):
         corner = config.corner
         if (corner.hardpoints, corner.travel) != (old.corner.hardpoints, old.corner.travel):
             self._markers = self._create_markers(config)
-            self._prepare(config)
+            self._design_camber = corner.state(0.0).camber_angle  # not road: read-only there
             self._ticks_to_markers = 1
             if self._drive_input is not None:
                 self._drive_input.drive.set_corner(corner)
         if self._timeline is not None and config.drive.frequency != old.drive.frequency:
             self._reanchor(velocity=TWO_PI * config.drive.frequency)
+        if self._road is not None:
+            self._road.reconfigure(config, changed)
 
     def _describe(self) -> str:
         config = self._config
         corner, drive, follow = config.corner, config.drive, config.joint_drive
-        if follow.mode == FOLLOW_MODE:
+        if config.road is not None:
+            road = config.road
+            motion = (f'drive road: quarter car on road.profile '
+                      f"{'topic' if road.topic_road else road.ride.road.profile}, ride.step "
+                      f'{road.step} s, strut_force_command held {road.command_timeout} s, '
+                      f'clamped to +-{road.max_force} N, semi_active {road.semi_active}; '
+                      f'publish_rate={config.publish_rate} Hz')
+        elif follow.mode == FOLLOW_MODE:
             motion = (f'drive joint_state: {follow.joint} ({follow.role}) on '
                       f'drive_joint_states, timeout {follow.timeout} s, cutoff '
                       f'{follow.cutoff_frequency} Hz, max_rate {follow.max_rate} /s')

@@ -38,21 +38,30 @@ part                        what the node supplies
                             name, specs, ``build_config``); the config it builds is a
                             :class:`~iscm_ros.parameters.node_wide.NodeWideConfig` with a
                             ``joint_drive`` (:class:`~iscm_ros.parameters.drive.JointDrive`)
-``layout``                  its state topics (:class:`~iscm_ros.node.state_publisher.StateLayout`)
+``layout``                  its state topics (:class:`~iscm_ros.node.state_publisher.StateLayout`);
+``_layout(c)``              optional: a mode's own (``layout`` by default)
 ``status_builder``          its diagnostics status (:mod:`iscm_ros.node.diagnostics`), and
 ``diagnostics_name``        the status name after the node's (``'kinematics'``)
 ``motion_name``             what the timeline moves, for the log (``'crank'``)
 ``_timeline_motion(c)``     a timer mode's (start, rate, acceleration) of the
                             :class:`~iscm_ros.kinematics.CrankTimeline` (a phase 2 pi f t,
-                            a crank angle ...), evaluated at every tick
+                            a crank angle ...), evaluated at every tick; None for a
+                            self-timed mode (a plant stepping on its own grid)
 ``_solve_tick(t, motion)``  the sample at a tick: node clock ``t`` [ns] and the timeline's
                             (position, rate, acceleration) there
+``_step_tick(t)``           a self-timed mode's tick: ``(stamp_ns, sample)`` of its state
+                            at node clock ``t`` [ns], or None when nothing is new
 ``_create_drive(c, t)``     the pure joint_state drive (``offer``/``age``/``gate``/
                             ``set_limits``, e.g. :class:`~iscm_ros.drives.CrankDrive`)
 ``_solve_input(result)``    ``(stamp_ns, sample, order)`` of an accepted drive sample
                             (``order``: the derivatives known, 0 to 2)
 ``_create_markers(c)``      its markers (``update(sample, stamp_ns)``, ``complete``)
 ``_prepare(c)``             optional: what its solve needs from a new config
+``_start_inputs()``,        optional: a timer mode's own input subscriptions, created
+``_stop_inputs()``          with the ticks and destroyed with them
+``_runtime_refusal(v)``     optional: why a runtime change of ``v`` (name -> value) is
+                            refused in the config in force, before it is validated
+``_add_status(s, t)``       optional: add a mode's own judgement and values to the status
 ``_reconfigure(old, set)``  apply a runtime change to its parts (markers, drive model;
                             :meth:`ManagedNode._reanchor` keeps the motion continuous)
 ``_describe()``             the one log line of the config in force
@@ -62,7 +71,7 @@ A sample is any tuple of floats with named fields (a NamedTuple); a solve that m
 be published raises :class:`Unpublishable` with it.  A new node is a class
 ``NewNode(ManagedNode, Node)`` with these parts and a ``main`` calling
 :func:`~iscm_ros.node.runtime.run`; a new timer mode is a branch of its
-``_timeline_motion`` and ``_solve_tick``.
+``_timeline_motion`` and ``_solve_tick`` (or, self-timed, of ``_step_tick``).
 
 configure validates first: a refused set is FAILURE (stays unconfigured), its one-line
 reason in the log and in ``_refusal`` for the diagnostics.  Any exception inside a
@@ -145,6 +154,9 @@ class ManagedNode(LifecycleNodeMixin):
     def _solve_tick(self, now_ns: int, motion: tuple[float, float, float]) -> Any:
         raise NotImplementedError
 
+    def _step_tick(self, now_ns: int) -> Optional[tuple[int, Any]]:
+        raise NotImplementedError
+
     def _create_drive(self, config: Any, start_ns: int) -> Any:
         raise NotImplementedError
 
@@ -156,6 +168,23 @@ class ManagedNode(LifecycleNodeMixin):
 
     def _prepare(self, config: Any) -> None:
         """Compute what the node's solve needs from ``config`` (nothing by default)."""
+
+    def _layout(self, config: Any) -> StateLayout:
+        """Return the state topics of ``config``'s mode (:attr:`layout` by default)."""
+        return self.layout
+
+    def _start_inputs(self) -> None:
+        """Create a timer mode's own input subscriptions (none by default)."""
+
+    def _stop_inputs(self) -> None:
+        """Destroy what :meth:`_start_inputs` created (nothing by default); idempotent."""
+
+    def _runtime_refusal(self, values: dict[str, Any]) -> Optional[str]:
+        """Return why a runtime change of ``values`` is refused up front (None: validate)."""
+        return None
+
+    def _add_status(self, status: Any, now_ns: int) -> None:
+        """Add a mode's own judgement and values to the diagnostics ``status`` (in place)."""
 
     def _reconfigure(self, old: Any, changed: set[str]) -> None:
         raise NotImplementedError
@@ -247,9 +276,11 @@ class ManagedNode(LifecycleNodeMixin):
         # publish methods): cleanup destroys them all, also after a failure half-way.
         self._publishers_before_outputs = set(self.publishers)
         self._config = config
-        # A timer mode's motion, anchored, never integrated; the joint_state drive has none.
-        self._timeline = None if config.joint_drive.mode == FOLLOW_MODE else CrankTimeline(
-            *self._timeline_motion(config))
+        # A timer mode's motion, anchored, never integrated; the joint_state drive and a
+        # self-timed mode have none.
+        motion = None if config.joint_drive.mode == FOLLOW_MODE else self._timeline_motion(
+            config)
+        self._timeline = None if motion is None else CrankTimeline(*motion)
         self._ticks = None if self._timeline is None else TickClock(self._timeline,
                                                                     self._use_sim_time)
         self._last_sample = None
@@ -263,7 +294,7 @@ class ManagedNode(LifecycleNodeMixin):
 
     def _create_state_publisher(self, config: Any) -> StatePublisher:
         """Return the state topics' publisher, with their QoS overrides."""
-        layout = self.layout
+        layout = self._layout(config)
         with qos_overrides_checked('the state topics'):
             publisher = StatePublisher(
                 self, layout.fields, config.joint_names, layout.position_fields,
@@ -302,7 +333,9 @@ class ManagedNode(LifecycleNodeMixin):
         """Start publishing: the tick timer, or (joint_state) the drive subscription."""
         config = self._config
         if config.joint_drive.mode != FOLLOW_MODE:
-            self._start_timer(1.0 / config.publish_rate, self._tick)
+            self._start_inputs()
+            self._start_timer(1.0 / config.publish_rate,
+                              self._tick if self._ticks is not None else self._self_timed_tick)
             return
         drive = self._create_drive(config, self.get_clock().now().nanoseconds)
         self._drive_input = DriveInput(self, drive, self._follow)
@@ -314,13 +347,14 @@ class ManagedNode(LifecycleNodeMixin):
             self._timer = self.create_timer(period_s, callback)
 
     def _stop_ticks(self) -> None:
-        """Destroy the tick timer or the drive subscription: the motion is frozen."""
+        """Destroy the tick timer (and its inputs) or the drive subscription: frozen."""
         if self._timer is not None:
             if self._tick_loop is not None:
                 self._tick_loop.destroy_timer(self._timer)
             else:
                 self.destroy_timer(self._timer)
             self._timer = None
+        self._stop_inputs()
         if self._drive_input is not None:
             self._drive_input.destroy()
             self._drive_input = None
@@ -364,6 +398,20 @@ class ManagedNode(LifecycleNodeMixin):
         self._publish(now_ns, sample)
         self._rate_monitor.tick(now_ns)
 
+    def _self_timed_tick(self) -> None:
+        now_ns = self.get_clock().handle.get_now().nanoseconds
+        try:
+            stepped = self._step_tick(now_ns)
+        except Unpublishable as refused:
+            self._guard(now_ns, refused)
+            return
+        if stepped is None:
+            return  # no step due, no clock yet, or a stopped plant: nothing new
+        stamp_ns, sample = stepped
+        self._last_sample = sample
+        self._publish(stamp_ns, sample)
+        self._rate_monitor.tick(now_ns)
+
     def _follow(self, result: Any, receipt_ns: int) -> None:
         """Publish one accepted drive sample, stamped with its own stamp."""
         try:
@@ -405,6 +453,10 @@ class ManagedNode(LifecycleNodeMixin):
         if not parameters:
             return SetParametersResult(successful=True)
         self._validated = None
+        if self._config is not None:
+            reason = self._runtime_refusal({p.name: p.value for p in parameters})
+            if reason is not None:
+                return SetParametersResult(successful=False, reason=reason)
         values = self._values_in_force()
         values.update({parameter.name: parameter.value for parameter in parameters})
         try:
@@ -461,6 +513,7 @@ class ManagedNode(LifecycleNodeMixin):
             status = self.status_builder(name, self.get_fully_qualified_name(), self._config,
                                          stats, self.guarded_samples, self._last_sample,
                                          lifecycle_state=state, drive=drive)
+            self._add_status(status, now_ns)
         else:
             status = idle_status(name, self.get_fully_qualified_name(), state, self._refusal)
         self._diagnostics_publisher.publish(build_diagnostic_array([status], now_ns))

@@ -53,8 +53,11 @@ from iscm_ros.parameters.spec import not_blank, ParameterSpec, refusal
 #: The modes of ``drive.mode``: the node clock's motion (the default), iscm_node's sine,
 #: and following ``drive_joint_states`` (one sample per accepted message, no timer).
 CLOCK_MODE, OSCILLATE_MODE, FOLLOW_MODE = 'clock', 'oscillate', 'joint_state'
-#: Every value ``drive.mode`` takes on some node.
+#: iscm_node's values of ``drive.mode``.
 DRIVE_MODES = (CLOCK_MODE, OSCILLATE_MODE, FOLLOW_MODE)
+#: macpherson_node's ride plant (:mod:`iscm_ros.parameters.ride_node`): a timer mode that
+#: integrates the quarter car on its own grid.
+ROAD_MODE = 'road'
 DRIVE_PREFIX = 'drive.'
 #: drive.* parameters the joint_state drive takes at runtime (its ``set_limits``).
 DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')

@@ -19,7 +19,8 @@ One table (:data:`PARAMETERS`) gives the node its ParameterDescriptors and the R
 rows: the corner's rows and rules (hardpoints, travel range, shaker inside it, the
 ``drive.*`` rows of the shaker and the ``joint_state`` drive) are
 :mod:`iscm_ros.parameters.corner`'s, the node-wide ones (rates, frame, executor,
-``managed``) :mod:`iscm_ros.parameters.node_wide`'s.  In ``joint_state`` mode
+``managed``) :mod:`iscm_ros.parameters.node_wide`'s, the ``drive.mode: road`` ones (the
+ride table, ``ride.*``) :mod:`iscm_ros.parameters.ride_node`'s.  In ``joint_state`` mode
 ``drive.joint`` must be the lower-arm joint (forward solve) or the strut joint (inverse
 solve) of ``joint_names``.  The defaults are the compact car front corner of
 ``config/macpherson.yaml`` (a test keeps the two equal).  ROS-free.
@@ -28,7 +29,7 @@ solve) of ``joint_names``.  The defaults are the compact car front corner of
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any, Iterable, Mapping, Optional
 
 from iscm_ros.interface import (LOWER_ARM_INDEX, MACPHERSON_JOINT_NAMES, MACPHERSON_NODE_NAME,
                                 STRUT_INDEX)
@@ -36,9 +37,10 @@ from iscm_ros.parameters.corner import (CORNER_DRIVE_PARAMETERS, corner_from_che
                                         DEFAULT_HARDPOINTS, HARDPOINT_PARAMETERS,
                                         ShakerDrive, TRAVEL_PARAMETERS)
 from iscm_ros.parameters.drive import (corner_joint_role, DRIVE_LIMIT_PARAMETERS, FOLLOW_MODE,
-                                       JointDrive)
+                                       JointDrive, ROAD_MODE)
 from iscm_ros.parameters.node_wide import (node_wide_parameters, node_wide_values,
                                            NodeWideConfig)
+from iscm_ros.parameters.ride_node import build_road_mode, RIDE_NODE_PARAMETERS, RoadMode
 from iscm_ros.parameters.spec import (check_values, ConfigError, NodeTable, ParameterSpec,
                                       plain)
 from iscm_ros.suspension.corner import MacPhersonCorner
@@ -55,7 +57,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
         'JointState names of the lower arm (lower_arm_angle), strut top (strut rotation '
         'from design) and strut (strut_length) joints',
         'frame of the markers: the vehicle frame, ISO 8855, origin on the ground under the '
-        'centreline'))
+        'centreline')) + RIDE_NODE_PARAMETERS
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,8 @@ class MacPhersonConfig(NodeWideConfig):
     drive: ShakerDrive
     """The shaker (``drive.offset``, ``drive.amplitude``, ``drive.frequency``)."""
     joint_drive: JointDrive
+    road: Optional[RoadMode] = None
+    """drive.mode road: the quarter car and its inputs (:mod:`.ride_node`); else None."""
 
 
 def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
@@ -75,7 +79,8 @@ def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
     Raises :class:`ConfigError` for the first invalid value, then for a corner
     :func:`~iscm_ros.parameters.corner.corner_from_checked` refuses, then, in
     ``joint_state`` mode, for a ``drive.joint`` that is neither the lower-arm nor the
-    strut joint (one line each).
+    strut joint, in ``road`` mode for a ride set
+    :func:`~iscm_ros.parameters.ride_node.build_road_mode` refuses (one line each).
     """
     merged = check_values(SPECS, {name: plain(value) for name, value in values.items()})
     try:
@@ -91,6 +96,8 @@ def build_config(values: Mapping[str, Any]) -> MacPhersonConfig:
         corner=corner.corner, drive=corner.drive,
         joint_drive=JointDrive(mode, joint, role,
                                *(merged[name] for name in DRIVE_LIMIT_PARAMETERS)),
+        road=build_road_mode(merged, node_wide['publish_rate'], corner.corner)
+        if mode == ROAD_MODE else None,
         **node_wide)
 
 
