@@ -29,7 +29,7 @@ second of rows (:func:`iscm_ros.tools.replay.lossless_drive_overrides`).
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from iscm_ros.interface import MACPHERSON_JOINT_NAMES
+from iscm_ros.interface import MACPHERSON_JOINT_NAMES, STRUT_INDEX
 from iscm_ros.launch_args import declare_common_arguments, namespaced, node_actions
 from iscm_ros.tools.replay import lossless_drive_overrides
 from launch import LaunchDescription
@@ -38,7 +38,7 @@ from launch.conditions import IfCondition, UnlessCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-STRUT_JOINT = MACPHERSON_JOINT_NAMES[2]
+STRUT_JOINT = MACPHERSON_JOINT_NAMES[STRUT_INDEX]
 
 
 def _corner_node(context):

@@ -42,8 +42,8 @@ from iscm_ros.drives.sample_gate import WarningThrottle
 from iscm_ros.drives.strut_force import HeldRoadHeight, StrutForceCommand
 from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_RIDE_TOPICS,
                                 ROAD_HEIGHT_COMMAND_TOPIC, STRUT_FORCE_COMMAND_TOPIC)
+from iscm_ros.node.corner_sample import corner_sample, CornerSample, FLOAT_TOPIC_ORDERS
 from iscm_ros.node.drive_input import DRIVE_QOS, QOS_OVERRIDES, qos_overrides_checked
-from iscm_ros.node.macpherson_node import corner_sample, CornerSample, FLOAT_TOPIC_ORDERS
 from iscm_ros.ride import QuarterCar
 from iscm_ros.ride.plant import PlantOutput, RidePlant
 from rclpy.node import Node

@@ -35,31 +35,51 @@ shaker sine), ``oscillate`` (iscm_node only: theta2 = offset + amplitude sin(2 p
 iscm_node only (the root of the coupler-length inverse).  ``drive.max_rate`` is in the
 driven joint's units per second: rad/s for a crank or lower arm, m/s for a coupler or
 strut.  ``drive.offset``/``amplitude``/``frequency`` are the names macpherson_node's
-shaker already uses (``iscm_ros.suspension.parameters``); on iscm_node they are the
+shaker already uses (:mod:`iscm_ros.parameters.corner`); on iscm_node they are the
 oscillating crank's, in rad.  Cross-parameter rules (``drive.joint`` among the node's
 joints) are checked by :func:`drive_joint_role`.  ROS-free.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Optional, Sequence
 
-from iscm_ros.interface import DEFAULT_JOINT_NAMES
+from iscm_ros.interface import (COUPLER_ROLE, CRANK_INDEX, CRANK_ROLE, DEFAULT_JOINT_NAMES,
+                                LOWER_ARM_ROLE, STRUT_ROLE)
 from iscm_ros.kinematics.inverse import CRANK_SIDES
 from iscm_ros.parameters.spec import not_blank, ParameterSpec, refusal
 
-#: Every value ``drive.mode`` takes on some node.
-DRIVE_MODES = ('clock', 'oscillate', 'joint_state')
+#: The modes of ``drive.mode``: the node clock's motion (the default), iscm_node's sine,
+#: and following ``drive_joint_states`` (one sample per accepted message, no timer).
+CLOCK_MODE, OSCILLATE_MODE, FOLLOW_MODE = 'clock', 'oscillate', 'joint_state'
+#: iscm_node's values of ``drive.mode``.
+DRIVE_MODES = (CLOCK_MODE, OSCILLATE_MODE, FOLLOW_MODE)
+#: macpherson_node's ride plant (:mod:`iscm_ros.parameters.ride_node`): a timer mode that
+#: integrates the quarter car on its own grid.
+ROAD_MODE = 'road'
+DRIVE_PREFIX = 'drive.'
+#: drive.* parameters the joint_state drive takes at runtime (its ``set_limits``).
+DRIVE_LIMIT_PARAMETERS = ('drive.timeout', 'drive.cutoff_frequency', 'drive.max_rate')
 MAX_TIMEOUT = 3600.0
 MAX_CUTOFF_FREQUENCY = 1.0e5
 MAX_RATE = 1.0e9
 MAX_AMPLITUDE = 1.0e3
-#: As macpherson_node's shaker (iscm_ros.suspension.parameters.MAX_FREQUENCY).
 MAX_FREQUENCY = 1.0e3
-#: What :func:`drive_joint_role` returns: the joint is the input of a forward or an inverse solve.
-JOINT_ROLES = ('crank', 'coupler')
-#: macpherson_node's: the lower arm (forward solve) or the strut (inverse solve).
-CORNER_JOINT_ROLES = ('lower_arm', 'strut')
+
+
+@dataclass(frozen=True)
+class JointDrive:
+    """The validated ``drive.*`` parameters of the ``joint_state`` drive, on every node."""
+
+    mode: str
+    """The node's drive.mode; the drive follows drive_joint_states in FOLLOW_MODE."""
+    joint: str
+    role: Optional[str]
+    """FOLLOW_MODE: the joint's role (interface.JOINT_ROLES, CORNER_JOINT_ROLES); else None."""
+    timeout: float
+    cutoff_frequency: float
+    max_rate: float
 
 
 def drive_parameters(modes: Sequence[str], joint: str, sine_unit: str,
@@ -105,8 +125,8 @@ def drive_parameters(modes: Sequence[str], joint: str, sine_unit: str,
 
 
 #: iscm_node: clock (default), oscillate, joint_state on the crank or the coupler joint.
-ISCM_DRIVE_PARAMETERS = drive_parameters(DRIVE_MODES, DEFAULT_JOINT_NAMES[0], 'rad', 0.5,
-                                         crank_side=True)
+ISCM_DRIVE_PARAMETERS = drive_parameters(DRIVE_MODES, DEFAULT_JOINT_NAMES[CRANK_INDEX], 'rad',
+                                         0.5, crank_side=True)
 
 
 def _joint_role(joint: str, *choices: tuple[str, str, str]) -> str:
@@ -124,8 +144,8 @@ def drive_joint_role(joint: str, crank_joint: str, coupler_joint: str) -> str:
 
     'crank': the position is theta2 (forward solve); 'coupler': it is L3 (inverse solve).
     """
-    return _joint_role(joint, (JOINT_ROLES[0], 'crank', crank_joint),
-                       (JOINT_ROLES[1], 'coupler', coupler_joint))
+    return _joint_role(joint, (CRANK_ROLE, 'crank', crank_joint),
+                       (COUPLER_ROLE, 'coupler', coupler_joint))
 
 
 def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str:
@@ -134,5 +154,5 @@ def corner_joint_role(joint: str, lower_arm_joint: str, strut_joint: str) -> str
 
     'lower_arm': the position is lower_arm_angle (forward); 'strut': strut_length (inverse).
     """
-    return _joint_role(joint, (CORNER_JOINT_ROLES[0], 'lower-arm', lower_arm_joint),
-                       (CORNER_JOINT_ROLES[1], 'strut', strut_joint))
+    return _joint_role(joint, (LOWER_ARM_ROLE, 'lower-arm', lower_arm_joint),
+                       (STRUT_ROLE, 'strut', strut_joint))

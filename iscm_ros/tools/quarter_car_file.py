@@ -26,9 +26,9 @@ from typing import Any
 
 from iscm_ros.interface import MACPHERSON_NODE_NAME
 from iscm_ros.parameters import ConfigError, load_parameter_file
+from iscm_ros.parameters.corner import build_corner_config, unknown_corner_parameters
 from iscm_ros.ride import build_ride_parameters, build_road, QuarterCar, unknown_ride_parameters
-from iscm_ros.suspension import (build_corner_config, SuspensionError,
-                                 unknown_corner_parameters)
+from iscm_ros.suspension import SuspensionError
 from iscm_ros.tools.cli import UsageError
 
 

@@ -31,8 +31,8 @@ forces); ``--frequency-response``: body-acceleration and tyre-load transmissibil
 (:func:`write_mcap`).
 Prints a summary, as JSON with ``--json``.  Bad input exits with status 2 and one
 ``iscm-ride: error: ...`` line; a run that leaves the travel range (or a missing
-Matplotlib) with 1, naming the time and the travel.  ROS-free but for ``--mcap`` (the
-node's sample rule, :func:`iscm_ros.node.macpherson_node.corner_sample`).
+Matplotlib) with 1, naming the time and the travel.  ROS-free (``--mcap`` uses the
+node's ROS-free sample rule, :func:`iscm_ros.node.corner_sample.corner_sample`).
 """
 
 from __future__ import annotations
@@ -143,8 +143,8 @@ def write_mcap(path: str, model: QuarterCar, history: RideHistory) -> int:
 
     from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_JOINT_NAMES,
                                     MACPHERSON_RIDE_TOPICS)
-    from iscm_ros.node.macpherson_node import (corner_sample, JOINT_POSITION_FIELDS,
-                                               JOINT_VELOCITY_FIELDS)
+    from iscm_ros.node.corner_sample import (corner_sample, JOINT_POSITION_FIELDS,
+                                             JOINT_VELOCITY_FIELDS)
     from iscm_ros.tools.mcap_output import write_state_mcap
 
     corner = model.corner

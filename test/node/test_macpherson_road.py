@@ -33,9 +33,9 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from iscm_ros.interface import MACPHERSON_RIDE_TOPICS
 from iscm_ros.parameters import load_parameter_file
+from iscm_ros.parameters.corner import build_corner_config
 from iscm_ros.ride import (build_ride_parameters, build_road, QuarterCar, RideIntegrator,
                            simulate, static_equilibrium)
-from iscm_ros.suspension import build_corner_config
 from lifecycle_client import change_state
 from lifecycle_msgs.msg import Transition
 from macpherson_harness import corner_node

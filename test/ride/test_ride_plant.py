@@ -18,11 +18,11 @@ import math
 import os
 
 from iscm_ros.parameters import load_parameter_file
+from iscm_ros.parameters.corner import build_corner_config
 from iscm_ros.ride import (build_ride_parameters, build_road, QuarterCar, RideIntegrator,
                            simulate, static_equilibrium)
 from iscm_ros.ride.plant import RidePlant
 from iscm_ros.ride.road import BumpRoad, FlatRoad, SineRoad
-from iscm_ros.suspension import build_corner_config
 import numpy as np
 import pytest
 
