@@ -237,6 +237,17 @@ def _signal(case: Case, process: subprocess.Popen, outcome: Outcome,
         _send(process, signal.SIGINT)
 
 
+def _default_signals() -> None:
+    """
+    Start the child with SIGINT and SIGTERM at their defaults, as a terminal starts it.
+
+    The test run itself may have inherited SIGINT ignored (a CI job started with ``&``);
+    the 'SIGINT ignored at start' variant ignores it again in the child, on purpose.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def run_case(case: Case) -> Outcome:
     """Start the executable, signal it at the case's moment, wait for it; the outcome."""
     outcome = Outcome(case)
@@ -248,7 +259,7 @@ def run_case(case: Case) -> Outcome:
     with tempfile.TemporaryDirectory(prefix='iscm-stop-') as directory:
         process = subprocess.Popen(args, cwd=directory, env=env, stdin=subprocess.DEVNULL,
                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                   start_new_session=True)
+                                   start_new_session=True, preexec_fn=_default_signals)
         start = time.monotonic()
         readers = [_Reader(process.stdout, case.executable.ready),
                    _Reader(process.stderr, case.executable.ready)]

@@ -106,6 +106,7 @@ def test_ten_seconds_of_iso_road_within_the_bounds():
 
 
 @pytest.mark.slow
+@pytest.mark.long  # ~100 s of pure-Python Newton-Euler on a loaded 2-core host: on demand
 def test_short_iso_road_matches_newton_euler():
     """0.25 s of the ISO road against Newton-Euler: default within the bounds, tight to 1e-9."""
     model = QuarterCar(CORNER, PARAMETERS)

@@ -58,6 +58,9 @@ LAUNCH_STOP_S = 20.0
 #: Parallel launches (each starts up to 5 processes; 2 shared cores).
 LAUNCH_WORKERS = 4
 #: The processes each launch file starts (with its default arguments).
+#: Extra arguments per launch file: the ride plant at 100 Hz, not its 1 kHz default (the
+#: stop is the same; 1 kHz with its controller would starve the sweep's other launches).
+LAUNCH_ARGUMENTS = {'ride.launch.py': ['publish_rate:=100.0']}
 LAUNCH_PROCESSES = {'four_corners.launch.py': 4, 'front_axle.launch.py': 2,
                     'iscm.launch.py': 1, 'macpherson.launch.py': 1, 'replay.launch.py': 2,
                     'ride.launch.py': 2}
@@ -206,7 +209,8 @@ def launch_files(tmp_path_factory, variants=LAUNCH_VARIANTS) -> list[Executable]
     # A busy machine may take longer than launch's 5 s to stop a starved child: that is
     # load, not a stop that fails (a hung child still fails, LAUNCH_STOP_S later).
     timeouts = [f'sigterm_timeout:={LAUNCH_STOP_S:g}', f'sigkill_timeout:={LAUNCH_STOP_S:g}']
-    return [Executable(name, [ros2, 'launch', 'iscm_ros', name] + timeouts, True, 'configured',
+    return [Executable(name, [ros2, 'launch', 'iscm_ros', name] + timeouts
+                       + LAUNCH_ARGUMENTS.get(name, []), True, 'configured',
                        variants=variants, env=env,
                        started=(LAUNCH_STARTED, LAUNCH_PROCESSES[name]), check=launch_problems,
                        upstream_variants=('double SIGINT',))

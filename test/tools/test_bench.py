@@ -123,8 +123,9 @@ def test_bench_json_has_every_figure_finite():
     assert any(row['subject'] == 'macpherson_node (events)' for row in rows)
     assert {row['subject'] for row in rows if row['section'] == 'macpherson node @ 200 Hz'} \
         == {'baseline (corner)', 'macpherson_node (events)'}
+    # The ride library's run has its target at any rate (10 s of road, not a node rate).
     assert all(row['pass'] is None for row in rows
-               if row['section'] not in ('kinematics', 'suspension'))
+               if row['section'] not in ('kinematics', 'suspension', 'quarter_car'))
 
     # Typed subscribers: the same runs plus the C floor, all on every topic of the node.
     typed = report['typed']
