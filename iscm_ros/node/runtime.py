@@ -64,7 +64,7 @@ def spin_until_shutdown(executor: Executor, stop: Union[Future, StopRequest],
     no timer and busy-spin, and each bounded spin_until_future_complete() leaves 24 B
     behind (the SingleThreadedExecutor's ~500 B: a done-callback on ``stop`` per call);
     spin_once() with a timeout leaks nothing and lets a signal end the loop within
-    :data:`SPIN_SLICE` (docs: README "Long runs").  Each wait ends at the next deadline
+    :data:`SPIN_SLICE` (docs/performance.md "Long runs").  Each wait ends at the next deadline
     of ``tick_loop`` at the latest, whose due timers run between two ``spin_once``.
     """
     while not stop.done() and rclpy.ok():

@@ -24,7 +24,7 @@ another node reuses it with its own joints and topics.  The bytes go straight to
 publisher handle's ``publish_raw`` (what ``Publisher.publish(bytes)`` calls, without its
 per-call type dispatch and destruction guard, which a node that publishes and destroys
 from one thread does not need): iscm-bench measured 15 % less CPU for iscm_node and 25 %
-for macpherson_node at 1 kHz (README "Performance"); an rclpy without ``publish_raw``
+for macpherson_node at 1 kHz (docs/performance.md); an rclpy without ``publish_raw``
 gets ``Publisher.publish``.
 
 A driven node knows the velocities and accelerations of its first samples only once they

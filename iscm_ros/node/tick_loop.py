@@ -17,7 +17,7 @@ Tick timers run by the process's own spin loop instead of rclpy timers.
 
 Under rclpy's EventsExecutor a timer tick is a wake of the executor's timer thread, an
 event queued and a second wake of the spinning thread; iscm-bench measured that hand-over
-at about a fifth of a 1 kHz node's CPU (README "Performance").  A :class:`TickLoop`
+at about a fifth of a 1 kHz node's CPU (docs/performance.md).  A :class:`TickLoop`
 timer costs one wake: :func:`~iscm_ros.node.runtime.spin_until_shutdown` waits in
 ``executor.spin_once`` only until the next deadline, then calls the tick itself.
 

@@ -15,7 +15,7 @@
 """
 The parameters of macpherson_node: the table, :class:`MacPhersonConfig`, :func:`build_config`.
 
-One table (:data:`PARAMETERS`) gives the node its ParameterDescriptors and the README its
+One table (:data:`PARAMETERS`) gives the node its ParameterDescriptors and docs/parameters.md its
 rows: the corner's rows and rules (hardpoints, travel range, shaker inside it, the
 ``drive.*`` rows of the shaker and the ``joint_state`` drive) are
 :mod:`iscm_ros.parameters.corner`'s, the node-wide ones (rates, frame, executor,

@@ -15,7 +15,7 @@
 r"""
 The replay demo, measured: macpherson_node following the shipped damper recording.
 
-Usage (the README's figure and table)::
+Usage (the figure and table of docs/replay.md)::
 
     python -m iscm_ros.tools.bench.replay_demo --params-file config/macpherson.yaml \
         --recording config/macpherson_damper_bump.csv --plot docs/images/replay_damper.png
