@@ -27,5 +27,6 @@
     # rate of mechanism_markers [Hz] (every N-th tick,
     # N = max(1, round(publish_rate / marker_rate))); 0 disables them
     marker_rate: 10.0
-    # rclpy executor: 'events' or 'single_threaded' [read-only]
-    executor: events
+    # rclpy executor: 'auto' (single_threaded when the node subscribes to an input topic
+    # in its drive.mode, else events), 'events' or 'single_threaded' [read-only]
+    executor: auto

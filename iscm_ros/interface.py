@@ -86,8 +86,13 @@ STATE_QOS_DEPTH = 10
 #: History depth of the diagnostics topic.
 DIAGNOSTICS_QOS_DEPTH = 10
 
+#: The rclpy executors a node runs: rclpy's EventsExecutor, its SingleThreadedExecutor.
+EVENTS_EXECUTOR, SINGLE_THREADED_EXECUTOR = 'events', 'single_threaded'
+EXECUTORS = (EVENTS_EXECUTOR, SINGLE_THREADED_EXECUTOR)
+#: The ``executor`` value that picks one of EXECUTORS when the node is made (the default).
+AUTO_EXECUTOR = 'auto'
 #: Values of the ``executor`` parameter.
-EXECUTORS = ('events', 'single_threaded')
+EXECUTOR_CHOICES = (AUTO_EXECUTOR,) + EXECUTORS
 #: Highest ``publish_rate`` (and ``marker_rate``) the node accepts [Hz].
 MAX_PUBLISH_RATE = 10000.0
 

@@ -76,7 +76,7 @@ from iscm_ros.node.ride_plant import (ROAD_FLOAT_TOPICS, road_sample, road_statu
                                       ROAD_TOPIC_ORDERS, RoadDrive, RoadSample)
 from iscm_ros.node.runtime import run
 from iscm_ros.node.state_publisher import StateLayout
-from iscm_ros.parameters.drive import FOLLOW_MODE
+from iscm_ros.parameters.drive import FOLLOW_MODE, ROAD_MODE
 from iscm_ros.parameters.macpherson_node import MacPhersonConfig, SPECS, TABLE
 from iscm_ros.parameters.ride_node import road_runtime_refusal
 from iscm_ros.suspension import SuspensionError
@@ -104,6 +104,7 @@ class MacPhersonNode(ManagedNode, Node):
     status_builder = staticmethod(build_corner_status)
     diagnostics_name = 'corner kinematics'
     motion_name = 'shaker'
+    input_modes = frozenset({FOLLOW_MODE, ROAD_MODE})
 
     #: drive.mode road: the plant, its inputs and its time anchor; else None.
     _road: Optional[RoadDrive] = None

@@ -50,7 +50,8 @@ part                        what the node supplies
 ``_solve_tick(t, motion)``  the sample at a tick: node clock ``t`` [ns] and the timeline's
                             (position, rate, acceleration) there
 ``_step_tick(t)``           a self-timed mode's tick: ``(stamp_ns, sample)`` of its state
-                            at node clock ``t`` [ns], or None when nothing is new
+                            at node clock ``t`` [ns] (when the tick was due), or None
+                            when nothing is new
 ``_create_drive(c, t)``     the pure joint_state drive (``offer``/``age``/``gate``/
                             ``set_limits``, e.g. :class:`~iscm_ros.drives.CrankDrive`)
 ``_solve_input(result)``    ``(stamp_ns, sample, order)`` of an accepted drive sample
@@ -59,6 +60,10 @@ part                        what the node supplies
 ``_prepare(c)``             optional: what its solve needs from a new config
 ``_start_inputs()``,        optional: a timer mode's own input subscriptions, created
 ``_stop_inputs()``          with the ticks and destroyed with them
+``input_modes``             the ``drive.mode`` values in which it subscribes to an input
+                            topic (``joint_state``'s drive, and the modes of its
+                            ``_start_inputs``): :attr:`ManagedNode.has_inputs`, which
+                            ``executor: auto`` asks (:mod:`iscm_ros.node.runtime`)
 ``_runtime_refusal(v)``     optional: why a runtime change of ``v`` (name -> value) is
                             refused in the config in force, before it is validated
 ``_add_status(s, t)``       optional: add a mode's own judgement and values to the status
@@ -147,6 +152,8 @@ class ManagedNode(LifecycleNodeMixin):
     status_builder: ClassVar[Callable[..., Any]]
     diagnostics_name: ClassVar[str]
     motion_name: ClassVar[str]
+    #: The drive.mode values in which the node subscribes to an input topic.
+    input_modes: ClassVar[frozenset[str]] = frozenset({FOLLOW_MODE})
 
     def _timeline_motion(self, config: Any) -> tuple[float, float, float]:
         raise NotImplementedError
@@ -259,6 +266,11 @@ class ManagedNode(LifecycleNodeMixin):
         if self._use_sim_time and self.get_clock().now().nanoseconds == 0:
             # Timers on ROS time do not fire before the first /clock message.
             self.get_logger().info('use_sim_time is true: waiting for /clock')
+
+    @property
+    def has_inputs(self) -> bool:
+        """Whether the node subscribes to an input topic in its (read-only) drive.mode."""
+        return self.get_parameter('drive.mode').value in self.input_modes
 
     @property
     def config(self) -> Any:
@@ -399,9 +411,17 @@ class ManagedNode(LifecycleNodeMixin):
         self._rate_monitor.tick(now_ns)
 
     def _self_timed_tick(self) -> None:
+        # The node clock at the deadline the spin loop ran this tick for: a plant stepping
+        # to the last grid time at or before it sees one step per tick however late (or
+        # early) the wakes are, where the wake's own time would now and then find none due
+        # and publish two steps at the next (an rclpy timer tells no lateness: 0).
+        # (The lateness read next to the node clock: a stall before this line shifts both.)
+        late_ns = 0 if self._tick_loop is None else (
+            self._tick_loop.now_ns() - self._timer.deadline_ns)
         now_ns = self.get_clock().handle.get_now().nanoseconds
+        due_ns = now_ns - late_ns
         try:
-            stepped = self._step_tick(now_ns)
+            stepped = self._step_tick(due_ns)
         except Unpublishable as refused:
             self._guard(now_ns, refused)
             return

@@ -28,10 +28,11 @@ import re
 import sys
 from typing import Any, Callable, Iterator, Mapping, Optional, Union
 
-from iscm_ros.interface import EXECUTORS
+from iscm_ros.interface import AUTO_EXECUTOR, EVENTS_EXECUTOR
 from iscm_ros.node.shutdown import ros_session, STOP, StopRequest
 from iscm_ros.node.tick_loop import TickLoop
 from iscm_ros.parameters import check_ros_arguments, ConfigError, ParameterSpec
+from iscm_ros.parameters.node_wide import resolve_executor
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
@@ -48,11 +49,28 @@ _RCL_LOCATION = re.compile(r', at \S+:\d+')
 
 
 def make_executor(name: str) -> Executor:
-    """Return the executor named by a node's ``executor`` parameter."""
-    if name == EXECUTORS[0]:  # 'events'
+    """Return the executor named ``name`` (one of :data:`~iscm_ros.interface.EXECUTORS`)."""
+    if name == EVENTS_EXECUTOR:
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()
     return SingleThreadedExecutor()
+
+
+def node_executor(node: Node) -> Executor:
+    """
+    Return the executor of ``node``'s ``executor`` parameter, ``auto`` resolved once.
+
+    ``auto`` (:func:`~iscm_ros.parameters.node_wide.resolve_executor`) asks the node
+    whether it subscribes to an input topic in its mode (``node.has_inputs``; executor and
+    mode are read-only, so the answer holds for the process) and logs its choice.
+    """
+    requested = node.get_parameter('executor').value
+    name = resolve_executor(requested, node.has_inputs)
+    if requested == AUTO_EXECUTOR:
+        reason = ('subscribes to input topics: bounded under a flood' if node.has_inputs
+                  else 'publish-only')
+        node.get_logger().info(f'executor auto: {name} ({reason})')
+    return make_executor(name)
 
 
 def spin_until_shutdown(executor: Executor, stop: Union[Future, StopRequest],
@@ -100,7 +118,8 @@ def run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
     The node validates its parameters once, in ``node_factory``, on the values rcl
     resolved; before rcl, :func:`~iscm_ros.parameters.check_ros_arguments` checks only
     what rcl would refuse without a reason or drop without a word.  The executor is
-    the one the node's ``executor`` parameter names.  ``node_factory(tick_loop=...)``
+    the one the node's ``executor`` parameter names (:func:`node_executor`; the node says
+    whether it has inputs, ``node.has_inputs``).  ``node_factory(tick_loop=...)``
     gets the loop's :class:`~iscm_ros.node.tick_loop.TickLoop` for its wall-clock ticks.
     """
     with STOP.handling():
@@ -123,7 +142,7 @@ def _run(node_factory: Callable[..., Node], specs: Mapping[str, ParameterSpec],
         try:
             STOP.checkpoint()  # stopped before the node exists: nothing to finish
             node = session.add_node(node_factory(tick_loop=tick_loop))
-            executor = session.add_executor(make_executor(node.get_parameter('executor').value))
+            executor = session.add_executor(node_executor(node))
             executor.add_node(node)
             spin_until_shutdown(executor, STOP, tick_loop)
         except (ConfigError, ParameterException) as error:

@@ -22,7 +22,7 @@ name               type          default    range / rule                        
 ``joint_names``    string array  the node's three distinct, non-empty names       yes
 ``frame_id``       string        base_link  not blank                             yes
 ``marker_rate``    double        10.0 Hz    [0, 10000]; 0 disables the markers    no
-``executor``       string        'events'   'events', 'single_threaded'           yes
+``executor``       string        'auto'     'auto', 'events', 'single_threaded'   yes
 ``managed``        bool          false      run as a lifecycle node               yes
 =================  ============  =========  ====================================  =========
 
@@ -30,7 +30,8 @@ name               type          default    range / rule                        
 node (the joint names and what they are, what the marker frame is);
 :class:`NodeWideConfig` holds their validated values and is the base of every node's
 config, so the node skeleton (:mod:`iscm_ros.node.managed`) reads them the same way on
-every node.  The ``drive.*`` rows are :mod:`iscm_ros.parameters.drive`'s.  ROS-free.
+every node.  :func:`resolve_executor` is the one rule of ``executor: auto``.  The
+``drive.*`` rows are :mod:`iscm_ros.parameters.drive`'s.  ROS-free.
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
-from iscm_ros.interface import EXECUTORS, MAX_PUBLISH_RATE
+from iscm_ros.interface import (AUTO_EXECUTOR, EVENTS_EXECUTOR, EXECUTOR_CHOICES,
+                                MAX_PUBLISH_RATE, SINGLE_THREADED_EXECUTOR)
 from iscm_ros.parameters.spec import not_blank, ParameterSpec, refusal
 
 #: The node-wide parameters, in table order.
@@ -52,11 +54,28 @@ MARKER_RATE = ParameterSpec(
     'marker_rate', 10.0,
     'rate of mechanism_markers: every N-th tick, N = max(1, round(publish_rate / '
     'marker_rate)); 0 disables them', unit='Hz', minimum=0.0, maximum=MAX_PUBLISH_RATE)
-EXECUTOR = ParameterSpec('executor', EXECUTORS[0], 'rclpy executor', read_only=True,
-                         choices=EXECUTORS)
+EXECUTOR = ParameterSpec(
+    'executor', AUTO_EXECUTOR, "rclpy executor: 'auto' picks 'single_threaded' when the node "
+    "subscribes to an input topic in its mode (bounded under a flood), else 'events'",
+    read_only=True, choices=EXECUTOR_CHOICES)
 MANAGED = ParameterSpec(
     'managed', False, 'run as a managed (lifecycle) node: publish only once configured and '
     'activated through ~/change_state', read_only=True)
+
+
+def resolve_executor(requested: str, has_inputs: bool) -> str:
+    """
+    Return the executor a node runs for its ``executor`` value ``requested``.
+
+    ``auto`` is ``single_threaded`` for a node that subscribes to an input topic in its
+    mode (``has_inputs``): a wait set holds one sample per subscription whatever the input
+    rate, where the EventsExecutor queues one event per arriving message without bound
+    (docs/drives.md "Flood policy"); ``events`` for a publish-only node, the cheaper one.
+    Any other value is returned as it is.
+    """
+    if requested != AUTO_EXECUTOR:
+        return requested
+    return SINGLE_THREADED_EXECUTOR if has_inputs else EVENTS_EXECUTOR
 
 
 def check_joint_names(name: str, value: Any) -> None:

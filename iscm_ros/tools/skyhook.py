@@ -24,8 +24,10 @@ Subscribes to ``body_velocity`` and ``strut_velocity`` (Float64, m/s) and, on ev
 positive extending: the ideal skyhook), with ``semi_active`` only the forces a damper
 could give at the last strut velocity (opposite in sign to it, else 0;
 :func:`iscm_ros.drives.strut_force.skyhook_force`).  Inputs are KEEP_LAST depth 1,
-best effort; the command is reliable, depth 1.  Bad parameters end it with one FATAL
-line naming the parameter, value and rule, status 1, as the nodes do.
+best effort; the command is reliable, depth 1; ``executor`` is the nodes' (its default
+``auto`` runs it single_threaded, as it has inputs: bounded under a flood).  Bad
+parameters end it with one FATAL line naming the parameter, value and rule, status 1, as
+the nodes do.
 """
 
 from __future__ import annotations
@@ -35,8 +37,9 @@ import sys
 from typing import Any, Optional
 
 from iscm_ros.drives.strut_force import skyhook_force
-from iscm_ros.interface import EXECUTORS, STRUT_FORCE_COMMAND_TOPIC
+from iscm_ros.interface import STRUT_FORCE_COMMAND_TOPIC
 from iscm_ros.node.runtime import run
+from iscm_ros.parameters.node_wide import EXECUTOR
 from iscm_ros.parameters.spec import check_values, ConfigError, index, ParameterSpec
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -48,8 +51,7 @@ PARAMETERS = (
     ParameterSpec('gain', 2000.0, 'skyhook damping: force per body velocity', unit='N s/m',
                   minimum=0.0, maximum=MAX_GAIN),
     ParameterSpec('semi_active', False, 'apply only forces a damper could give'),
-    ParameterSpec('executor', EXECUTORS[0], 'rclpy executor', read_only=True,
-                  choices=EXECUTORS),
+    EXECUTOR,  # the nodes' own: 'auto' runs it single_threaded (it has inputs)
 )
 SPECS = index(PARAMETERS)
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -59,6 +61,9 @@ COMMAND_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 
 class SkyhookNode(Node):
     """-gain body_velocity on strut_force_command, on every body_velocity."""
+
+    #: It subscribes to its inputs whatever its parameters (``executor: auto``).
+    has_inputs = True
 
     def __init__(self, tick_loop: Any = None, **kwargs: Any) -> None:
         super().__init__(NAME, **kwargs)

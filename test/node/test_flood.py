@@ -22,36 +22,48 @@ asserted) for a few seconds while the node's RSS is sampled.  Asserted:
   (DDS buffers for three more writers), and at most RSS_GROWTH_KIB more over the flood's
   second half: a queue that kept a share of the samples (~0.8 KiB each) grows by several
   MiB a second, linearly, for as long as the flood lasts;
-- latency: the samples the node answers during the flood are fresh (each output carries
-  its input's stamp, the wall clock at publishing: the median age at the listener within
-  ANSWER_S -- a backlog would age them by seconds), its parameter service answers within
-  ANSWER_S (median), and right after the flood a fresh sample from the test is answered
-  within ANSWER_S (median of FRESH).
+- latency: the stamped samples the node publishes during the flood are fresh (the median
+  age at the listener within ANSWER_S -- a backlog would age them by seconds; a drive
+  output carries its input's stamp, a road-mode output its tick's), its parameter service
+  answers within ANSWER_S (median), and right after the flood a fresh sample from the
+  test is answered within ANSWER_S (median of FRESH).
 
-The nodes run with ``executor: single_threaded``, the flood-safe executor of
-docs/drives.md "Flood policy": the default ``events`` executor (rclpy's EventsExecutor)
-queues one event per arriving message, the samples the depth-1 history already dropped
-included, and that queue has no bound (measured here: +20 MiB in 6 s at 38 kHz).
+What "answered" means is per input (a :class:`Fresh`): a JointState by its stamp on
+``joint_states``; a Float64, which has no stamp, by its value -- ``road_height_command``
+when ``road_height`` carries it, ``strut_force_command`` when ``strut_force`` (spring +
+damper + the applied command, no integration between them) jumps by it on a corner at
+rest on a flat road, iscm-skyhook's ``body_velocity`` when ``strut_force_command`` is
+-gain times it, its ``strut_velocity`` when a semi-active command the old one held back
+passes.
+
+The nodes run with their default ``executor: auto``, which runs a node with inputs
+single_threaded (docs/drives.md "Flood policy"): the ``events`` executor (rclpy's
+EventsExecutor) queues one event per arriving message, the samples the depth-1 history
+already dropped included, and that queue has no bound (measured: +20 MiB in 6 s at
+38 kHz).  Each node's log says what ``auto`` chose.
 One entry of SUBSCRIPTIONS per subscription: a new command topic is one more line.
 """
 
 import json
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
 import threading
 import time
-from typing import Callable, NamedTuple
+from typing import Any, Callable, NamedTuple, Optional
 
-from iscm_ros.interface import DRIVE_TOPIC
+from iscm_ros.interface import (DRIVE_TOPIC, ROAD_HEIGHT_COMMAND_TOPIC,
+                                STRUT_FORCE_COMMAND_TOPIC)
 from macpherson_harness import corner_node
 import pytest
 from rcl_interfaces.srv import GetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros_harness import Listener, NodeProcess, ros_environment, stamp_ns
+from ros_harness import Listener, NodeProcess, REPO, ros_environment, stamp_ns
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -70,8 +82,184 @@ RSS_GROWTH_KIB = 2048
 #: Fresh samples sent after the flood, parameter requests during it, and the median age or
 #: delay of an answer [s].
 FRESH, REQUESTS, ANSWER_S = 3, 5, 0.5
-#: The executor a flooded node runs (see the module docstring).
-EXECUTOR = {'executor': 'single_threaded'}
+#: How long a fresh sample may go unanswered before the test fails [s].
+FRESH_TIMEOUT_S = 10.0
+#: The line a node with inputs logs for its default executor.
+AUTO_LINE = 'executor auto: single_threaded'
+QUARTER_CAR = os.path.join(REPO, 'config', 'quarter_car.yaml')
+#: The road plant: four steps a sample, no markers (test_macpherson_road.py's rates).
+ROAD = {'drive.mode': 'road', 'publish_rate': 250.0, 'marker_rate': 0.0}
+#: The strut force [N] a fresh strut_force_command asks for (ride.max_force is 5000 N).
+FRESH_FORCE = 2000.0
+#: iscm-skyhook's gain [N s/m] and the body velocity [m/s] of its probes.
+GAIN, PROBE_VELOCITY = 2000.0, 0.1
+
+
+def received_since(listener: Listener, topic: str, since: float) -> list[Any]:
+    """Return the messages on ``topic`` received at or after ``since`` (time.time())."""
+    with listener.lock:
+        return [message for at, message in listener.messages.get(topic, []) if at >= since]
+
+
+class Fresh:
+    """
+    How a fresh sample reaches a node after the flood, and how its answer is recognised.
+
+    :meth:`subscribe` subscribes the listener to what the answer comes on (before the node
+    starts), :meth:`ready` waits until the node publishes it, :meth:`probe` sends the
+    ``k``-th fresh sample on ``publisher`` and returns how long its answer took [s].
+    """
+
+    #: The output topic whose stamps tell the age of what the node publishes (None: none).
+    stamped: Optional[str] = 'joint_states'
+
+    def subscribe(self, listener: Listener, namespace: str) -> None:
+        listener.subscribe(f'{namespace}/joint_states', JointState)
+
+    def ready(self, listener: Listener, namespace: str) -> None:
+        assert listener.wait_for(lambda: listener.received(f'{namespace}/joint_states'), 30.0)
+
+    def probe(self, listener: Listener, namespace: str, publisher: Any, kind: str,
+              k: int) -> float:
+        raise NotImplementedError
+
+    @staticmethod
+    def wait_answer(listener: Listener, sent: float, answered: Callable[[], bool],
+                    what: str) -> float:
+        assert listener.wait_for(answered, FRESH_TIMEOUT_S), \
+            f'no answer to the fresh {what} after the flood'
+        return time.monotonic() - sent
+
+
+class StampedJointState(Fresh):
+    """A drive_joint_states sample: answered when joint_states carries its stamp."""
+
+    def ready(self, listener: Listener, namespace: str) -> None:
+        """Wait for nothing: a follower publishes only what it is sent."""
+
+    def probe(self, listener, namespace, publisher, kind, k):
+        stamp, sent = time.time_ns(), time.monotonic()
+        publisher.publish(fresh_sample(kind, stamp))
+        topic = f'{namespace}/joint_states'
+        return self.wait_answer(listener, sent, lambda: any(
+            stamp_ns(m) == stamp for m in listener.received(topic)), f'sample stamped {stamp}')
+
+
+class HeldValue(Fresh):
+    """A road_height_command: answered when road_height carries its (distinct) value."""
+
+    #: The fresh heights [m]: none a flood of amplitude below 1 cm about 0 sends.
+    VALUES = (0.02, 0.025, 0.015)
+
+    def subscribe(self, listener, namespace):
+        super().subscribe(listener, namespace)
+        listener.subscribe(f'{namespace}/road_height', Float64)
+
+    def probe(self, listener, namespace, publisher, kind, k):
+        value, topic = self.VALUES[k % len(self.VALUES)], f'{namespace}/road_height'
+        since, sent = time.time(), time.monotonic()
+        publisher.publish(Float64(data=value))
+        return self.wait_answer(listener, sent, lambda: any(
+            m.data == value for m in received_since(listener, topic, since)),
+            f'road height {value} m')
+
+
+class ForceJump(Fresh):
+    """
+    A strut_force_command on a corner at rest: answered when strut_force jumps by it.
+
+    strut_force is spring + damper + the applied command: the command appears in it at
+    the next plant step, the spring and damper move only as the body does.  The rest
+    value is the one before the flood; once answered, a 0 N command ends the pulse and the
+    corner settles before the next probe.
+    """
+
+    def subscribe(self, listener, namespace):
+        super().subscribe(listener, namespace)
+        listener.subscribe(f'{namespace}/strut_force', Float64)
+        self.rest: Optional[float] = None
+
+    def ready(self, listener, namespace):
+        topic = f'{namespace}/strut_force'
+        assert listener.wait_for(lambda: listener.received(topic), 30.0)
+        self.rest = listener.received(topic)[-1].data
+
+    def probe(self, listener, namespace, publisher, kind, k):
+        topic, rest = f'{namespace}/strut_force', self.rest
+        assert listener.wait_for(lambda: abs(listener.received(topic)[-1].data - rest)
+                                 < 0.05 * FRESH_FORCE, FRESH_TIMEOUT_S), 'no rest to probe at'
+        since, sent = time.time(), time.monotonic()
+        publisher.publish(Float64(data=FRESH_FORCE))
+        delay = self.wait_answer(listener, sent, lambda: any(
+            m.data - rest > 0.5 * FRESH_FORCE for m in received_since(listener, topic, since)),
+            f'strut force command {FRESH_FORCE} N (probe {k}; strut_force at rest {rest} N, '
+            f'since: {[m.data for m in received_since(listener, topic, since)][::50]} N)')
+        publisher.publish(Float64(data=0.0))
+        return delay
+
+
+class SkyhookCommand(Fresh):
+    """A body_velocity of iscm-skyhook: answered when strut_force_command is -gain times it."""
+
+    stamped = None  # Float64 in and out
+    #: The fresh body velocities [m/s]: none a flood of amplitude below 0.05 about 0 sends.
+    VALUES = (0.1, -0.125, 0.15)
+
+    def subscribe(self, listener, namespace):
+        listener.subscribe(f'{namespace}/{STRUT_FORCE_COMMAND_TOPIC}', Float64)
+
+    def ready(self, listener, namespace):
+        """Wait for nothing: it publishes only on a body_velocity."""
+
+    def probe(self, listener, namespace, publisher, kind, k):
+        value = self.VALUES[k % len(self.VALUES)]
+        topic = f'{namespace}/{STRUT_FORCE_COMMAND_TOPIC}'
+        since, sent = time.time(), time.monotonic()
+        publisher.publish(Float64(data=value))
+        return self.wait_answer(listener, sent, lambda: any(
+            m.data == -GAIN * value for m in received_since(listener, topic, since)),
+            f'body velocity {value} m/s')
+
+
+class SemiActiveGate(SkyhookCommand):
+    """
+    A strut_velocity of a semi-active iscm-skyhook: answered when it lets a command pass.
+
+    The flood's strut velocities are all negative (shortening), so the command for a
+    positive body velocity (-gain v < 0) is one no damper gives there: 0.  Every
+    PING_S the test sends that body velocity; after a fresh positive strut velocity the
+    command -gain v passes.  A negative one then closes the gate again before the next probe.
+    """
+
+    PING_S = 0.01
+
+    def probe(self, listener, namespace, publisher, kind, k):
+        topic = f'{namespace}/{STRUT_FORCE_COMMAND_TOPIC}'
+        body = listener.node.create_publisher(
+            Float64, f'{namespace}/body_velocity',
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        try:
+            assert listener.wait_for(lambda: body.get_subscription_count() > 0, 30.0)
+            self._until(listener, body, topic, 0.0, 'a closed gate')
+            since, sent = time.time(), time.monotonic()
+            publisher.publish(Float64(data=1.0))
+            delay = self._until(listener, body, topic, -GAIN * PROBE_VELOCITY,
+                                'strut velocity 1.0 m/s', since) - sent
+            publisher.publish(Float64(data=-1.0))
+            return delay
+        finally:
+            listener.node.destroy_publisher(body)
+
+    def _until(self, listener, body, topic, command, what, since=None):
+        """Ping body_velocity until ``command`` is answered; return time.monotonic() then."""
+        since = time.time() if since is None else since
+        deadline = time.monotonic() + FRESH_TIMEOUT_S
+        while time.monotonic() < deadline:
+            body.publish(Float64(data=PROBE_VELOCITY))
+            time.sleep(self.PING_S)
+            if any(m.data == command for m in received_since(listener, topic, since)):
+                return time.monotonic()
+        raise AssertionError(f'no answer to the fresh {what} after the flood')
 
 
 class Subscription(NamedTuple):
@@ -80,26 +268,59 @@ class Subscription(NamedTuple):
     start: Callable[[int, str], NodeProcess]  # (domain, namespace) -> the node
     topic: str  # relative to the node's namespace
     kind: str  # flood.py's KIND
-    answer: str  # the output topic whose message carries a fresh sample's stamp
+    fresh: Fresh  # how a fresh sample is sent after the flood and its answer recognised
     node_name: str  # the node's name, for its parameter service
 
 
 def iscm_node(domain: int, namespace: str) -> NodeProcess:
-    return NodeProcess(domain, namespace=namespace,
-                       parameters={'drive.mode': 'joint_state', **EXECUTOR})
+    return NodeProcess(domain, namespace=namespace, parameters={'drive.mode': 'joint_state'})
 
 
 def macpherson_node(domain: int, namespace: str) -> NodeProcess:
     return corner_node(domain, namespace=namespace, parameters={
-        'drive.mode': 'joint_state', 'drive.joint': 'lower_arm_joint', **EXECUTOR})
+        'drive.mode': 'joint_state', 'drive.joint': 'lower_arm_joint'})
+
+
+def road_node(domain: int, namespace: str, **parameters: Any) -> NodeProcess:
+    """macpherson_node's road plant of config/quarter_car.yaml (a flat road, at rest)."""
+    return corner_node(domain, namespace=namespace, params_file=QUARTER_CAR,
+                       parameters={**ROAD, **parameters})
+
+
+def topic_road_node(domain: int, namespace: str) -> NodeProcess:
+    return road_node(domain, namespace, **{'road.profile': 'topic'})
+
+
+def skyhook(domain: int, namespace: str, **parameters: Any) -> NodeProcess:
+    found = shutil.which('iscm-skyhook') or shutil.which(
+        'iscm-skyhook', path=os.path.dirname(sys.executable))
+    assert found, 'iscm-skyhook is not installed'
+    return NodeProcess(domain, params_file=None, namespace=namespace, executable=[found],
+                       parameters={'gain': GAIN, **parameters})
+
+
+def semi_active_skyhook(domain: int, namespace: str) -> NodeProcess:
+    return skyhook(domain, namespace, semi_active=True)
 
 
 SUBSCRIPTIONS = {
     'iscm_node/drive_joint_states': Subscription(
-        iscm_node, DRIVE_TOPIC, 'joint_state:crank_joint:0.5:0.3', 'joint_states', 'iscm_node'),
+        iscm_node, DRIVE_TOPIC, 'joint_state:crank_joint:0.5:0.3', StampedJointState(),
+        'iscm_node'),
     'macpherson_node/drive_joint_states': Subscription(
-        macpherson_node, DRIVE_TOPIC, 'joint_state:lower_arm_joint:0.0:0.05', 'joint_states',
+        macpherson_node, DRIVE_TOPIC, 'joint_state:lower_arm_joint:0.0:0.05',
+        StampedJointState(), 'macpherson_node'),
+    'macpherson_node/strut_force_command': Subscription(
+        road_node, STRUT_FORCE_COMMAND_TOPIC, 'float64:0.0:5.0', ForceJump(),
         'macpherson_node'),
+    'macpherson_node/road_height_command': Subscription(
+        topic_road_node, ROAD_HEIGHT_COMMAND_TOPIC, 'float64:0.0:0.002', HeldValue(),
+        'macpherson_node'),
+    'iscm_skyhook/body_velocity': Subscription(
+        skyhook, 'body_velocity', 'float64:0.0:0.02', SkyhookCommand(), 'iscm_skyhook'),
+    'iscm_skyhook/strut_velocity': Subscription(
+        semi_active_skyhook, 'strut_velocity', 'float64:-0.5:0.1', SemiActiveGate(),
+        'iscm_skyhook'),
 }
 
 
@@ -151,17 +372,20 @@ def fresh_sample(kind: str, stamp: int):
 @pytest.mark.parametrize('name', list(SUBSCRIPTIONS))
 def test_a_flood_keeps_memory_bounded_and_fresh_samples_answered(domain, name):
     case = SUBSCRIPTIONS[name]
-    namespace = '/flood'
-    topic, answer = f'{namespace}/{case.topic}', f'{namespace}/{case.answer}'
+    namespace, fresh = '/flood', case.fresh
+    topic = f'{namespace}/{case.topic}'
+    stamped = None if fresh.stamped is None else f'{namespace}/{fresh.stamped}'
+    message_type = JointState if case.kind.startswith('joint_state') else Float64
     with Listener(domain) as listener, case.start(domain, namespace) as node:
-        listener.subscribe(answer, JointState)
+        fresh.subscribe(listener, namespace)
         publisher = listener.node.create_publisher(
-            JointState, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+            message_type, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         assert listener.wait_for(lambda: publisher.get_subscription_count() > 0, 30.0)
         client = listener.node.create_client(GetParameters,
                                              f'{namespace}/{case.node_name}/get_parameters')
         assert client.wait_for_service(timeout_sec=30.0)
         answer_delay(listener, client)  # the first request matches the reply path
+        fresh.ready(listener, namespace)
         before = rss_kib(node.process.pid)
         start_at = time.time() + START_S
         floods = [subprocess.Popen([sys.executable, FLOOD, topic, case.kind, str(SECONDS),
@@ -184,38 +408,75 @@ def test_a_flood_keeps_memory_bounded_and_fresh_samples_answered(domain, name):
                 if flood.poll() is None:
                     flood.kill()
                     flood.communicate()
+        # The flood proper: from the last flood's start to the first one's end.
+        start = max(report['start'] for report in reports)
+        end = min(report['start'] + report['seconds'] for report in reports)
         with listener.lock:
-            ages = [received - stamp_ns(message) * 1e-9
-                    for received, message in listener.messages[answer]]
-        delays = []
-        for _ in range(FRESH):
-            stamp, sent = time.time_ns(), time.monotonic()
-            publisher.publish(fresh_sample(case.kind, stamp))
-            assert listener.wait_for(lambda: any(
-                stamp_ns(m) == stamp for m in listener.received(answer)), 10.0), \
-                f'no answer to the fresh sample stamped {stamp} after the flood'
-            delays.append(time.monotonic() - sent)
+            ages = [] if stamped is None else [
+                received - stamp_ns(message) * 1e-9
+                for received, message in listener.messages[stamped] if start <= received <= end]
+        delays = [fresh.probe(listener, namespace, publisher, case.kind, k)
+                  for k in range(FRESH)]
         after = rss_kib(node.process.pid)
         status, _ = node.stop()
     rate = sum(report['sent'] / report['seconds'] for report in reports)
-    # The flood proper: from the last flood's start to the first one's end.
-    start = max(report['start'] for report in reports)
-    end = min(report['start'] + report['seconds'] for report in reports)
     flooded = [kib for at, kib in sampler.samples if start <= at <= end]
     second_half = [kib for at, kib in sampler.samples if (start + end) / 2 <= at <= end]
-    print(f'{name}: {FLOODS} floods at {rate:.0f} Hz together, {len(ages)} answers, median '
-          f'age {statistics.median(ages) if ages else math.nan:.3f} s; fresh samples '
+    print(f'{name}: {FLOODS} floods at {rate:.0f} Hz together, {len(ages)} stamped outputs '
+          f'during the flood, median age '
+          f'{statistics.median(ages) if ages else math.nan:.3f} s; fresh samples '
           f'answered in {[round(delay, 3) for delay in delays]} s; parameter service '
           f'during the flood {[round(delay, 3) for delay in services]} s; node RSS '
           f'{before} KiB before, {flooded[::5]} KiB over the flood (every 0.5 s), {after} '
-          f'KiB after')
+          f'KiB after; load average {os.getloadavg()[0]:.1f}')
     assert status == 0, node.stderr[-2000:]
     assert 'Traceback' not in node.stderr
+    # The default executor, auto, chose the flood-safe one: one INFO line says so.
+    chosen = [line for line in (node.stderr + node.stdout).splitlines() if AUTO_LINE in line]
+    assert len(chosen) == 1 and 'INFO' in chosen[0], node.stderr[-2000:]
     assert rate >= MIN_RATE, f'the floods reached only {rate:.0f} Hz'
     assert end - start >= 0.5 * SECONDS, f'the floods overlapped for {end - start:.1f} s only'
     assert max(flooded) - before <= RSS_RISE_KIB, (before, flooded)
     assert max(second_half) - second_half[0] <= RSS_GROWTH_KIB, second_half
     assert len(services) >= 3 and statistics.median(services) <= ANSWER_S, services
-    # The node answered the flood, with fresh samples (newest wins), not a backlog.
-    assert len(ages) > FRESH and statistics.median(ages) <= ANSWER_S, ages[-20:]
+    if stamped is not None:
+        # The node published during the flood, fresh samples (newest wins), not a backlog.
+        assert len(ages) > FRESH and statistics.median(ages) <= ANSWER_S, ages[-20:]
+    assert statistics.median(delays) <= ANSWER_S, delays
+
+
+def test_a_publish_only_node_keeps_the_events_executor(domain):
+    """``executor: auto`` on a node without inputs (iscm_node's clock drive): events."""
+    namespace = '/auto'
+    with Listener(domain) as listener, NodeProcess(domain, namespace=namespace) as node:
+        listener.subscribe(f'{namespace}/joint_states', JointState)
+        assert listener.wait_for_messages(f'{namespace}/joint_states', 10)
+        status, _ = node.stop()
+    assert status == 0, node.stderr[-2000:]
+    chosen = [line for line in (node.stderr + node.stdout).splitlines()
+              if 'executor auto:' in line]
+    assert len(chosen) == 1 and 'INFO' in chosen[0], node.stderr[-2000:]
+    assert 'executor auto: events (publish-only)' in chosen[0]
+
+
+def test_an_explicit_executor_is_kept_on_a_node_with_inputs(domain):
+    """``executor: events`` set on a follower runs it as before: no auto, samples answered."""
+    namespace, fresh = '/explicit', StampedJointState()
+    kind = SUBSCRIPTIONS['iscm_node/drive_joint_states'].kind
+    with Listener(domain) as listener, NodeProcess(domain, namespace=namespace, parameters={
+            'drive.mode': 'joint_state', 'executor': 'events'}) as node:
+        fresh.subscribe(listener, namespace)
+        publisher = listener.node.create_publisher(
+            JointState, f'{namespace}/{DRIVE_TOPIC}',
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        assert listener.wait_for(lambda: publisher.get_subscription_count() > 0, 30.0)
+        # Until the node has matched this writer too (discovery goes both ways), a sample
+        # to its best-effort reader is dropped: repeat the first one until it is answered.
+        answers = f'{namespace}/joint_states'
+        assert listener.wait_for(lambda: listener.received(answers) or publisher.publish(
+            fresh_sample(kind, time.time_ns())), 30.0)
+        delays = [fresh.probe(listener, namespace, publisher, kind, k) for k in range(FRESH)]
+        status, _ = node.stop()
+    assert status == 0, node.stderr[-2000:]
+    assert 'executor auto' not in node.stderr + node.stdout
     assert statistics.median(delays) <= ANSWER_S, delays

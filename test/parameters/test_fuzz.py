@@ -168,7 +168,7 @@ typed_values = {
     'joint_names': st.lists(st.text(max_size=4), max_size=4) | json_like,
     'frame_id': st.text(max_size=6) | scalars,
     'marker_rate': st.floats(-5.0, 20000.0) | scalars,
-    'executor': st.sampled_from(['events', 'single_threaded']) | scalars,
+    'executor': st.sampled_from(['auto', 'events', 'single_threaded']) | scalars,
 }
 parameter_dicts = st.one_of(
     st.fixed_dictionaries({}, optional=typed_values),

@@ -16,12 +16,13 @@
 
 import math
 
-from iscm_ros.interface import EXECUTORS, MAX_PUBLISH_RATE
+from iscm_ros.interface import EXECUTOR_CHOICES, MAX_PUBLISH_RATE
 from iscm_ros.kinematics.geometry import (ASSEMBLY_BRANCHES, MAX_LENGTH, MIN_LENGTH,
                                           MIN_SLIDER_OFFSET)
 from iscm_ros.parameters import (check_parameter_file, check_ros_arguments, check_values,
                                  ConfigError, load_parameter_file, PARAMETERS, ParameterSpec,
                                  SPECS)
+from iscm_ros.parameters.node_wide import EXECUTOR, resolve_executor
 import pytest
 
 
@@ -68,7 +69,7 @@ def test_generated_descriptions_carry_the_source_numbers():
 
 
 @pytest.mark.parametrize('name, choices', [('assembly_branch', ASSEMBLY_BRANCHES),
-                                           ('executor', EXECUTORS)])
+                                           ('executor', EXECUTOR_CHOICES)])
 def test_choices_come_from_their_source(name, choices):
     spec = SPECS[name]
     assert spec.choices == choices
@@ -150,3 +151,14 @@ def test_ros_arguments_leave_the_rules_to_the_node():
     check_ros_arguments(['n', '--ros-args', '-p', 'publish_rate:=-1.0', '-p', 'x:=abc',
                          '-p', 'other_node:publish_rate:=abc', '--', '-p', 'a:=[1, 2.0]'],
                         SPECS)
+
+
+@pytest.mark.parametrize('requested, has_inputs, runs', [
+    ('auto', True, 'single_threaded'), ('auto', False, 'events'),
+    ('events', True, 'events'), ('events', False, 'events'),
+    ('single_threaded', True, 'single_threaded'), ('single_threaded', False, 'single_threaded'),
+])
+def test_auto_executor_is_single_threaded_exactly_for_a_node_with_inputs(requested, has_inputs,
+                                                                         runs):
+    assert EXECUTOR.default == 'auto'
+    assert resolve_executor(requested, has_inputs) == runs
