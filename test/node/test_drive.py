@@ -434,9 +434,15 @@ def test_oscillate_follows_sim_time_exactly(domain):
     # start is the earliest clock time before the first received stamp that fits it.
     first = stamp_ns(messages[0])
     assert first >= 500 * 1_000_000_000 and (first - 500 * 1_000_000_000) % 50_000_000 == 0
+    # (Angle and velocity: one angle of a sine fits a rising and a falling phase.)
+
+    def fits(begin):
+        angle, velocity, _ = sine_motion(offset, amplitude, frequency, (first - begin) * 1e-9)
+        return (abs(angle_difference(messages[0].position[0], angle)) <= 1e-9
+                and abs(messages[0].velocity[0] - velocity) <= 1e-9)
+
     starts = [begin for begin in range(500 * 1_000_000_000, first + 1, 50_000_000)
-              if abs(angle_difference(messages[0].position[0], sine_motion(
-                  offset, amplitude, frequency, (first - begin) * 1e-9)[0])) <= 1e-9]
+              if fits(begin)]
     assert starts, f'the first sample received ({first} ns) fits no start of the sine'
     start = starts[0]
     if start == first:

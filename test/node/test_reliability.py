@@ -62,7 +62,6 @@ from ros_harness import (assert_matches_kinematics, get_parameters, Listener, No
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
-from streams import assert_period
 
 pytestmark = pytest.mark.ros
 
@@ -159,6 +158,13 @@ def assert_no_gap(joint_states, rate: float) -> None:
 
 def stamped_between(joint_states, start_ns: int, end_ns: int):
     return [m for m in joint_states if start_ns <= stamp_ns(m) < end_ns]
+
+
+def window_rate(joint_states) -> float:
+    """Messages per second between the first and the last stamp of ``joint_states``."""
+    stamps = [stamp_ns(m) for m in joint_states]
+    assert len(stamps) >= 2, f'{len(stamps)} messages in the window'
+    return (len(stamps) - 1) / ((stamps[-1] - stamps[0]) * 1e-9)
 
 
 def subscribe_all(listener: Listener, namespace: str) -> None:
@@ -551,8 +557,12 @@ def test_publish_rate_change_retimes_the_running_timer(domain):
         check_all_received(listener, namespace)
     old = stamped_between(messages, before - 1_200_000_000, before)
     new = stamped_between(messages, answered + 200_000_000, answered + 1_400_000_000)
-    assert_period([stamp_ns(m) for m in old], 1 / 100.0)
-    assert_period([stamp_ns(m) for m in new], 1 / 250.0)
+    # The rates over 1.2 s windows: a timer still at 100 Hz cannot publish faster than
+    # that, whatever the host; a loaded host only makes a timer skip ticks (slower), so
+    # the new rate is proven by exceeding the old one by a margin, and bounded above by
+    # the new period.  The exact period is proven on a stepped /clock (the next test).
+    assert 50.0 < window_rate(old) <= 105.0, window_rate(old)
+    assert 125.0 < window_rate(new) <= 262.5, window_rate(new)
     # No gap at the change: test_sim_publish_rate_change_retimes_without_a_gap proves it on
     # a stepped clock (a wall-clock gap bound here measured the host's scheduling, not us).
     assert all(stamp_ns(b) > stamp_ns(a) for a, b in zip(messages, messages[1:]))
@@ -608,16 +618,25 @@ class SimClock:
     def stamps(self) -> list[int]:
         return [stamp_ns(m) for m in self.listener.received(self.topic)]
 
-    def step(self, time_ns: int, timeout: float = 10.0) -> bool:
-        """Publish ``time_ns``; True once a JointState stamped ``time_ns`` arrived."""
-        self.publish(time_ns)
+    def step(self, time_ns: int, timeout: float = 10.0, resend: float = 0.5) -> bool:
+        """
+        Publish ``time_ns``; True once a JointState stamped ``time_ns`` arrived.
+
+        rclpy's /clock subscription is best effort with depth 1 (rclpy.time_source): a
+        loaded host may drop one update.  So the same time is published again every
+        ``resend`` seconds until its sample arrives; a repeated time does not move the
+        node's clock, and the tests' ``stamps == sent`` would catch a second sample.
+        """
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            with self.listener.lock:
-                recent = self.listener.messages[self.topic][-3:]
-            if any(stamp_ns(m) == time_ns for _, m in recent):
-                return True
-            time.sleep(0.0005)
+            self.publish(time_ns)
+            resend_at = min(deadline, time.monotonic() + resend)
+            while time.monotonic() < resend_at:
+                with self.listener.lock:
+                    recent = self.listener.messages[self.topic][-3:]
+                if any(stamp_ns(m) == time_ns for _, m in recent):
+                    return True
+                time.sleep(0.0005)
         return False
 
     def start(self, time_ns: int, timeout: float = 15.0) -> None:
