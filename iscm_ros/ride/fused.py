@@ -13,35 +13,41 @@
 # limitations under the License.
 
 """
-The integrator's right-hand side in one function.
+The quarter car's right-hand side fused into one scalar function: the plant's and the solver's.
 
-The same arithmetic as
-:meth:`QuarterCar.accelerations <iscm_ros.ride.dynamics.QuarterCar.accelerations>`:
-:func:`right_hand_side` returns ``f(t, y) -> [h', theta', h'', theta'']`` with every
-constant bound to a local name and the corner terms, inertia terms and forces inlined
-(no NamedTuple per call): the solver calls it some 26 000 times for 10 s of ISO road,
-and the split version costs 1.7x as much per call (9 us against 5 us, measured).
-Only the terms the equations use are formed (the z components of the patch, the wheel
-and arm centre in full).  The tests compare it with
-:meth:`~iscm_ros.ride.dynamics.QuarterCar.accelerations` to rounding.  ROS-free.
+:meth:`QuarterCar.accelerations <iscm_ros.ride.dynamics.QuarterCar.accelerations>`
+evaluates :func:`~iscm_ros.ride.kinematics.corner_terms` (every point, rate and
+curvature, as a NamedTuple) and then the forces.  :func:`fused_evaluate` computes the
+same (h'', theta'') with every constant bound to a local name, the corner terms, inertia
+terms and forces inlined (no NamedTuple per call), and only the terms the equations of
+motion use -- the arm centre's |G'|^2 = L2^2 / 4 and G'.G'' = 0 are constants, the contact
+patch's curvature is not needed: the same expressions in the same order, so it agrees
+with the library to rounding (test/ride/test_ride_plant.py and test_ride_model.py hold it
+to 1e-12).  Its users: :class:`FusedRhs` (the real-time plant's RK4, four calls a step)
+and :func:`right_hand_side` (the integrator's f(t, y): the solver calls it some 26 000
+times for 10 s of ISO road, and the split version costs 1.7x as much per call, 9 us
+against 5 us, measured).  ROS-free.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
 from iscm_ros.ride.dynamics import QuarterCar
 
+#: evaluate(theta, h, h', theta', r, r', force, contact) -> (h'', theta'', tyre force,
+#: unclipped tyre force, strut force) [SI]; ``contact`` as ``QuarterCar.accelerations``.
+Evaluate = Callable[[float, float, float, float, float, float, float, Optional[bool]],
+                    tuple[float, float, float, float, float]]
 
-def right_hand_side(model: QuarterCar, height: Callable[[float], float],
-                    rate: Callable[[float], float], force: float, contact: bool,
-                    with_rate: bool = True) -> Callable[[float, Any], list[float]]:
+
+def fused_evaluate(model: QuarterCar) -> Evaluate:
     """
-    Return f(t, (h, theta, h', theta')) of the quarter car on a road ``height(t)``.
+    Return the fused :data:`Evaluate` of ``model``.
 
-    ``contact`` False: no tyre force (off the road); ``with_rate`` False: r' is not
-    evaluated (no tyre damping).  ``force``: the external strut force [N], held.
+    ``contact`` True: the unclipped tyre force acts; False: none (off the road); None:
+    the tyre force clipped at 0.  r' is not read when the tyre has no damping.
     """
     g = model.geometry
     (o_y, o_z), (c_y, c_z) = g.pivot, g.top
@@ -53,11 +59,12 @@ def right_hand_side(model: QuarterCar, height: Callable[[float], float],
     arm2 = arm * arm
     off2 = offset * offset
     weight = grav * total
-    tyre_on = 1.0 if contact else 0.0
+    half_m_a, quarter_m_a = 0.5 * m_a, 0.25 * m_a  # exact: powers of two
     cos, sin, sqrt = math.cos, math.sin, math.sqrt
 
-    def f(t: float, y: Any) -> list[float]:
-        h, theta, hv, tv = y
+    def evaluate(theta: float, h: float, hv: float, tv: float, r: float, rr: float,
+                 force: float, contact: Optional[bool] = True
+                 ) -> tuple[float, float, float, float, float]:
         psi = psi0 + theta
         uy, uz = arm * cos(psi), arm * sin(psi)
         ay, az = o_y + uy, o_z + uz
@@ -75,29 +82,81 @@ def right_hand_side(model: QuarterCar, height: Callable[[float], float],
         ry, rz = w1 * ey - w2 * ez, w1 * ez + w2 * ey
         wy, wz = -uz - omega * rz, uy + omega * ry
         wyy, wzz = -uy - omega_rate * rz - oo * ry, -uz + omega_rate * ry - oo * rz
-        # contact patch: z, z', z''
+        # contact patch: z, z'
         qy, qz = p1 * ey - p2 * ez, p1 * ez + p2 * ey
         pz = az + qz
         pz1 = uy + omega * qy
-        # arm centre G = O + u / 2
-        gy, gz = -0.5 * uz, 0.5 * uy
-        m12 = m_a * gz + m_u * wz
-        m22 = (m_a * (gy * gy + gz * gz) + i_a + m_u * (wy * wy + wz * wz) + i_u * oo)
+        # arm centre G = O + u / 2: G' = u' / 2 = (-uz, uy) / 2, G'' = -u / 2, so
+        # m_a G'z = m_a uy / 2, m_a |G'|^2 = m_a |u|^2 / 4, m_a G''z = -m_a uz / 2 and
+        # G'.G'' = 0 (the two products cancel to the bit: the halves scale exactly)
+        m12 = half_m_a * uy + m_u * wz
+        m22 = (quarter_m_a * (uz * uz + uy * uy) + i_a + m_u * (wy * wy + wz * wz)
+               + i_u * oo)
         rate2 = tv * tv
-        c1 = (m_a * (-0.5 * uz) + m_u * wzz) * rate2
-        c2 = (m_a * (gy * (-0.5 * uy) + gz * (-0.5 * uz)) + m_u * (wy * wyy + wz * wzz)
-              + i_u * omega * omega_rate) * rate2
+        c1 = (-half_m_a * uz + m_u * wzz) * rate2
+        c2 = (m_u * (wy * wyy + wz * wzz) + i_u * omega * omega_rate) * rate2
         strut_velocity = l_rate * tv
-        strut = k * (free - coupler - extra) - (bump if strut_velocity < 0.0 else rebound) \
-            * strut_velocity + force
-        tyre = static + k_t * (height(t) - (h + pz - patch0))
-        if c_t and with_rate:
-            tyre += c_t * (rate(t) - (hv + pz1 * tv))
-        tyre *= tyre_on
+        strut = k * (free - (coupler + extra)) \
+            - (bump if strut_velocity < 0.0 else rebound) * strut_velocity + force
+        unclipped = static + k_t * (r - (h + pz - patch0))
+        if c_t:
+            unclipped += c_t * (rr - (hv + pz1 * tv))
+        if contact is None:
+            tyre = max(unclipped, 0.0)
+        else:
+            tyre = unclipped if contact else 0.0
         q1 = -weight + tyre - c1
         q2 = -grav * m12 + strut * l_rate + tyre * pz1 - c2
         det = total * m22 - m12 * m12
-        return [hv, tv, (m22 * q1 - m12 * q2) / det, (total * q2 - m12 * q1) / det]
+        return ((m22 * q1 - m12 * q2) / det, (total * q2 - m12 * q1) / det, tyre, unclipped,
+                strut)
+
+    return evaluate
+
+
+class FusedRhs:
+    """(h'', theta'') and the outputs of one :class:`QuarterCar`, scalar and fused."""
+
+    def __init__(self, model: QuarterCar) -> None:
+        g = model.geometry
+        self.model = model
+        #: The fused :data:`Evaluate`: (h'', theta'', tyre, unclipped tyre, strut force).
+        self.evaluate = fused_evaluate(model)
+        (self._oy, self._oz), (self._cy, self._cz) = g.pivot, g.top
+        self._arm, self._off, self._psi0 = g.arm_length, g.signed_offset, \
+            g.design_arm_direction
+
+    def strut_rate(self, theta: float) -> float:
+        """Return dL/dtheta [m/rad] at ``theta``."""
+        arm, psi = self._arm, self._psi0 + theta
+        u0, u1 = arm * math.cos(psi), arm * math.sin(psi)
+        d0, d1 = self._oy + u0 - self._cy, self._oz + u1 - self._cz
+        coupler = math.sqrt(d0 * d0 + d1 * d1 - self._off * self._off)
+        return (d1 * u0 - d0 * u1) / coupler
+
+    def __call__(self, theta: float, h: float, hv: float, av: float, r: float, rr: float,
+                 force: float, contact: Optional[bool] = True) -> tuple[float, float]:
+        """Return (h'', theta''), as ``QuarterCar.accelerations`` (same ``contact`` rule)."""
+        return self.evaluate(theta, h, hv, av, r, rr, force, contact)[:2]
+
+
+def right_hand_side(model: QuarterCar, height: Callable[[float], float],
+                    rate: Callable[[float], float], force: float,
+                    contact: bool) -> Callable[[float, Any], list[float]]:
+    """
+    Return f(t, (h, theta, h', theta')) of the quarter car on a road ``height(t)``.
+
+    ``contact`` False: no tyre force (off the road); ``rate`` is not called when the tyre
+    has no damping.  ``force``: the external strut force [N], held.
+    """
+    evaluate = fused_evaluate(model)
+    damped = bool(model.parameters.tyre_damping)
+
+    def f(t: float, y: Any) -> list[float]:
+        h, theta, hv, tv = y
+        hdd, tdd, _, _, _ = evaluate(theta, h, hv, tv, height(t), rate(t) if damped else 0.0,
+                                     force, contact)
+        return [hv, tv, hdd, tdd]
 
     return f
 

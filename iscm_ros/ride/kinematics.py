@@ -76,24 +76,15 @@ class CornerGeometry:
     """
 
     def __init__(self, corner: MacPhersonCorner) -> None:
-        points = corner.hardpoints
-        o, a, c, s, w, p = (points.outboard(name) for name in (
-            'lower_arm_inboard', 'lower_ball_joint', 'strut_top', 'strut_bottom',
-            'wheel_center', 'contact_patch'))
+        o, c, w, p = (corner.hardpoints.outboard(name) for name in (
+            'lower_arm_inboard', 'strut_top', 'wheel_center', 'contact_patch'))
         self.corner = corner
         self.pivot, self.top = o, c
         self.arm_length = corner.crank_length
         self.signed_offset = corner.branch_sign * corner.slider_offset
-        self.design_arm_direction = math.atan2(a[1] - o[1], a[0] - o[0])
-        strut = math.dist(s, c)
-        axis = ((s[0] - c[0]) / strut, (s[1] - c[1]) / strut)
-
-        def local(point: tuple[float, float]) -> tuple[float, float]:
-            rel = (point[0] - a[0], point[1] - a[1])
-            return (rel[0] * axis[0] + rel[1] * axis[1], rel[1] * axis[0] - rel[0] * axis[1])
-
-        self.wheel_local, self.patch_local = local(w), local(p)
-        self.strut_extra = strut - ((a[0] - c[0]) * axis[0] + (a[1] - c[1]) * axis[1])
+        self.design_arm_direction = corner.arm_direction
+        self.wheel_local, self.patch_local = corner.wheel_local, corner.patch_local
+        self.strut_extra = corner.strut_extra
         self.design_wheel, self.design_patch = w, p
 
 

@@ -40,7 +40,7 @@ import math
 from typing import Callable, NamedTuple, Optional
 
 from iscm_ros.ride.dynamics import QuarterCar
-from iscm_ros.ride.fast import FusedRhs
+from iscm_ros.ride.fused import FusedRhs
 from iscm_ros.ride.params import RideError
 from iscm_ros.ride.road import Road
 from iscm_ros.ride.simulate import CONTACT_SLACK, initial_state, RideIntegrator, RideState
@@ -193,7 +193,7 @@ def rk4(accelerations: Callable[..., tuple[float, float]], road: Road, state: Ri
     Return (h, theta, h', theta') at the end and the road's height and rate there.
 
     ``accelerations(theta, h, h', theta', r, r', force, contact)`` is the right-hand side
-    (:class:`~iscm_ros.ride.fast.FusedRhs` or ``QuarterCar.accelerations``); ``first``, when
+    (:class:`~iscm_ros.ride.fused.FusedRhs` or ``QuarterCar.accelerations``); ``first``, when
     known, its value at ``state`` (the first stage).
     """
     height, rate = road.height, road.rate

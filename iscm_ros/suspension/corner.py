@@ -154,6 +154,13 @@ class MacPhersonCorner:
         from the strut axis, and the branch of the paper's Eq. 12 it sits on.
     design_crank_angle:
         theta2 at design [rad], in (-pi, 0): the angle from O->C to O->A.
+    arm_direction:
+        Angle of O->A at design (lower_arm_angle 0), atan2(z, y) in the corner frame [rad].
+    wheel_local, patch_local:
+        wheel_center and contact_patch in the knuckle frame at lower_ball_joint A:
+        (along the strut axis C->S, along its normal +90 deg) [m].
+    strut_extra:
+        strut_length - L3 (the part of the strut beyond the coupler), a constant [m].
     lower_arm_angle_range, strut_length_range, wheel_travel_range:
         (low, high) over the travel range [rad], [m], [m].
 
@@ -187,11 +194,14 @@ class MacPhersonCorner:
             rel = (point[0] - a[0], point[1] - a[1])
             return (rel[0] * axis[0] + rel[1] * axis[1], rel[0] * normal[0] + rel[1] * normal[1])
 
-        self._arm_angle = math.atan2(oa[1], oa[0])
-        self.design_crank_angle = _wrap(self._arm_angle - math.atan2(oc[1], oc[0]))
+        self.arm_direction = math.atan2(oa[1], oa[0])
+        self.design_crank_angle = _wrap(self.arm_direction - math.atan2(oc[1], oc[0]))
+        self.wheel_local, self.patch_local = local(w), local(p)
+        self.strut_extra = strut - coupler
         self._k = (o[0], o[1], c[0], c[1], self.crank_length, self.slider_offset ** 2,
-                   self.branch_sign * self.slider_offset, *local(w), *local(p),
-                   strut - coupler, w[1], p[0], self.side, self._arm_angle)
+                   self.branch_sign * self.slider_offset, *self.wheel_local,
+                   *self.patch_local, self.strut_extra, w[1], p[0], self.side,
+                   self.arm_direction)
         self._floor = MIN_COUPLER_FRACTION * (self.ground_length + self.crank_length)
         self._check_design()
         self.lower_arm_angle_range = (

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-What every ``iscm-*`` command line shares: one-line errors, exit codes, CSV rows.
+What every ``iscm-*`` command line shares: one-line errors, exit codes, CSV rows, plots.
 
 Bad input is one ``<prog>: error: ...`` line on stderr and exit status 2
 (:class:`UsageError`), a runtime failure the same line and status 1
@@ -25,9 +25,10 @@ from __future__ import annotations
 
 import argparse
 from contextlib import contextmanager
+import importlib
 import os
 import sys
-from typing import Callable, Iterator, NoReturn, Optional, Sequence
+from typing import Any, Callable, Iterator, NoReturn, Optional, Sequence
 
 from iscm_ros.node.shutdown import STOP
 import numpy as np
@@ -52,6 +53,18 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         """Raise :class:`UsageError` instead of printing usage and exiting."""
         raise UsageError(message)
+
+
+def figures_module(name: str, needs: str = '--plot needs matplotlib') -> Any:
+    """
+    Import the plotting module ``iscm_ros.tools.<name>`` (and Matplotlib) on demand.
+
+    A missing dependency is a :class:`ToolFailure`: ``needs`` and the ImportError's text.
+    """
+    try:
+        return importlib.import_module(f'iscm_ros.tools.{name}')
+    except ImportError as error:
+        raise ToolFailure(f'{needs} ({error})') from None
 
 
 def one_line(error: Exception) -> str:

@@ -47,8 +47,8 @@ from iscm_ros.ride import (check_covers, HISTORY_FIELDS, QuarterCar, RideError, 
                            simulate, static_equilibrium)
 from iscm_ros.ride.linear import linear_modes, ride_rate, wheel_rate
 from iscm_ros.ride.metrics import ride_metrics
-from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
-                                write_csv_rows, write_output)
+from iscm_ros.tools.cli import (EXIT_OK, figures_module, OneLineParser, run_command, ToolFailure,
+                                UsageError, write_csv_rows, write_output)
 from iscm_ros.tools.quarter_car_file import load_quarter_car
 
 PROG = 'iscm-ride'
@@ -123,11 +123,8 @@ def format_summary(summary: dict[str, Any], duration: float, rate: float) -> str
 
 
 def _figures() -> Any:
-    try:
-        from iscm_ros.tools import ride_figures
-    except ImportError as error:
-        raise ToolFailure(f'--plot needs matplotlib ({error})') from None
-    return ride_figures
+    """Import :mod:`iscm_ros.tools.ride_figures` (and Matplotlib) on demand."""
+    return figures_module('ride_figures')
 
 
 def write_mcap(path: str, model: QuarterCar, history: RideHistory) -> int:

@@ -47,7 +47,7 @@ from typing import Any, Mapping, Optional, Sequence
 from iscm_ros.parameters.corner import CornerConfig, load_corner_file
 from iscm_ros.suspension import (HARDPOINT_NAMES, MacPhersonCorner, STATE_FIELDS, SuspensionError,
                                  Travel)
-from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
+from iscm_ros.tools.cli import (EXIT_OK, figures_module, OneLineParser, run_command, UsageError,
                                 value_ranges, write_csv_rows, write_output)
 import numpy as np
 from numpy.typing import NDArray
@@ -172,11 +172,8 @@ def format_summary(summary: Mapping[str, Any]) -> str:
 
 
 def _figures() -> Any:
-    try:
-        from iscm_ros.tools import suspension_figures
-    except ImportError as error:
-        raise ToolFailure(f'--plot needs matplotlib ({error})') from None
-    return suspension_figures
+    """Import :mod:`iscm_ros.tools.suspension_figures` (and Matplotlib) on demand."""
+    return figures_module('suspension_figures')
 
 
 def write_mcap(path: str, states: States) -> None:

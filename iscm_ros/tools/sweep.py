@@ -48,8 +48,8 @@ from iscm_ros.interface import (FLOAT_TOPICS, JOINT_POSITION_FIELDS, JOINT_VELOC
                                 UNITS)
 from iscm_ros.kinematics import (crank_motion, Extreme, Geometry, limit_positions, solve_states,
                                  STATE_FIELDS)
-from iscm_ros.tools.cli import (EXIT_OK, OneLineParser, run_command, ToolFailure, UsageError,
-                                value_ranges, write_csv_rows, write_output)
+from iscm_ros.tools.cli import (EXIT_OK, figures_module, OneLineParser, run_command, ToolFailure,
+                                UsageError, value_ranges, write_csv_rows, write_output)
 import numpy as np
 from numpy.typing import NDArray
 
@@ -381,12 +381,7 @@ def format_summary(summary: Mapping[str, Any]) -> str:
 
 def _figures() -> Any:
     """Import :mod:`iscm_ros.tools.figures` (and Matplotlib) on demand."""
-    try:
-        from iscm_ros.tools import figures
-    except ImportError as error:
-        raise ToolFailure(f'--plot and --animate need matplotlib and pillow ({error})'
-                          ) from None
-    return figures
+    return figures_module('figures', '--plot and --animate need matplotlib and pillow')
 
 
 def _references(summary: Mapping[str, Any]) -> dict[str, dict[str, list[float]]]:

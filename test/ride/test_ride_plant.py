@@ -105,7 +105,7 @@ def test_a_spring_change_keeps_the_state():
 
 
 def test_the_fused_right_hand_side_is_the_library_one():
-    from iscm_ros.ride.fast import FusedRhs
+    from iscm_ros.ride.fused import FusedRhs
     model, _ = model_of(**{'tyre.damping': 300.0})
     rhs = FusedRhs(model)
     low, high = model.corner.lower_arm_angle_range

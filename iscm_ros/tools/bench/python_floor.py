@@ -40,6 +40,7 @@ from iscm_ros.interface import DRIVE_TOPIC
 from iscm_ros.node.cdr import joint_state_packer, pack_float64
 from iscm_ros.node.drive_input import DRIVE_QOS
 from iscm_ros.node.state_publisher import bytes_publisher
+from iscm_ros.tools.bench.pacing import paced
 import rclpy
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -76,16 +77,8 @@ class StatePublishers:
 
 
 def _publish_on_a_loop(publishers: StatePublishers, rate: float, stop: list[Any]) -> None:
-    period = 1.0 / rate
-    deadline = time.monotonic()
     tick = 0
-    while not stop:
-        deadline += period
-        delay = deadline - time.monotonic()
-        if delay > 0.0:
-            time.sleep(delay)
-        elif delay < -period:
-            deadline = time.monotonic()  # late by more than a period: skip, as floor.c does
+    for _ in paced(1.0 / rate, lambda: not stop):  # late by a period: skip, as floor.c does
         sec, nanosec = divmod(time.time_ns(), 1_000_000_000)
         # Some motion, so that no two messages are alike (as in floor.c).
         publishers.publish(sec, nanosec, math.sin(1e-3 * tick))

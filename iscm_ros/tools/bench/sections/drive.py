@@ -41,6 +41,7 @@ from typing import Any, Callable
 from iscm_ros.interface import DEFAULT_JOINT_NAMES, DRIVE_TOPIC, STATE_QOS_DEPTH
 from iscm_ros.tools.bench.files import python_floor_command
 from iscm_ros.tools.bench.node_run import measure_node, measure_process, Runs
+from iscm_ros.tools.bench.pacing import paced
 from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, node_errors, node_rows, Row
 
@@ -74,14 +75,7 @@ class JointStateFeed:
     def _run(self) -> None:
         message, publish, omega = self._message, self._publish, 2.0 * math.pi * FREQUENCY
         start = time.time_ns()
-        deadline = time.monotonic()
-        while self._running:
-            deadline += self._period
-            delay = deadline - time.monotonic()
-            if delay > 0.0:
-                time.sleep(delay)
-            elif delay < -self._period:
-                deadline = time.monotonic()  # late by a period: skip, as a timer does
+        for _ in paced(self._period, lambda: self._running):
             stamp = time.time_ns()
             phase = omega * (stamp - start) * 1e-9
             message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp,

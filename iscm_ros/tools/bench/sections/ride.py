@@ -48,6 +48,7 @@ from iscm_ros.interface import (MACPHERSON_FLOAT_TOPICS, MACPHERSON_RIDE_TOPICS,
                                 STRUT_FORCE_COMMAND_TOPIC)
 from iscm_ros.tools.bench.files import default_params_file, macpherson_command
 from iscm_ros.tools.bench.node_run import measure_node
+from iscm_ros.tools.bench.pacing import paced
 from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, passes, Row
 
@@ -100,15 +101,8 @@ class CommandFeed:
             self._executor.spin_once(timeout_sec=0.05)
 
     def _run(self) -> None:
-        deadline = time.monotonic()
-        start = deadline
-        while self._running:
-            deadline += self._period
-            delay = deadline - time.monotonic()
-            if delay > 0.0:
-                time.sleep(delay)
-            elif delay < -self._period:
-                deadline = time.monotonic()
+        start = time.monotonic()
+        for _ in paced(self._period, lambda: self._running):
             self._message.data = 200.0 * math.sin(2.0 * math.pi * (time.monotonic() - start))
             self._publish(self._message)
             self.sent.append(0)
