@@ -30,11 +30,11 @@ module ends with its :data:`SECTION` (order 55; the bench finds it in ``sections
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from typing import Any, Optional
 
+from iscm_ros.tools.bench.files import default_params_file
 from iscm_ros.tools.bench.section import Section
 from iscm_ros.tools.bench.targets import make_row, passes, Row
 
@@ -46,13 +46,7 @@ TARGET = ('<= 0.5 s', 0.5)
 
 def default_ride_file() -> str:
     """config/quarter_car_iso.yaml of the source tree, else of the installed share."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    source = os.path.join(here, '..', '..', '..', 'config', 'quarter_car_iso.yaml')
-    if os.path.exists(source):
-        return os.path.normpath(source)
-    from ament_index_python.packages import get_package_share_directory
-    return os.path.join(get_package_share_directory('iscm_ros'), 'config',
-                        'quarter_car_iso.yaml')
+    return default_params_file('quarter_car_iso.yaml')
 
 
 def measure_ride(settings: Optional[dict[str, Any]] = None) -> dict[str, Any]:
