@@ -21,7 +21,11 @@ The stepping is :class:`~iscm_ros.ride.plant.RidePlant`'s and the inputs' rules 
 * the plant's time is the node clock since the first tick (sim time included; a clock
   that jumps back, or a pause of a managed node, re-anchors it so the plant goes on from
   its state); each tick steps it to the last grid time at or before now and publishes
-  that state stamped with its grid time;
+  that state stamped with its grid time.  On a wall clock the grid lies half a step
+  before the ticks (:data:`WALL_CLOCK_LEAD`): a tick woken a little earlier or later
+  than the first one still finds exactly one step due, where a grid through the first
+  tick would leave it none now and then (a sample lost, two steps at the next); under
+  sim time the ticks are the /clock's, on the grid from the first;
 * ``strut_force_command`` and (``road.profile: topic``) ``road_height_command``:
   Float64, KEEP_LAST depth 1, best effort (the flood bounds of ``drive_joint_states``,
   overridable by ``qos_overrides.*``), refusals logged once a second at most;
@@ -53,6 +57,8 @@ WARNING_PERIOD_NS = 1_000_000_000
 #: How far [s] one tick may catch up; further behind, the plant skips the rest (WARN), by
 #: whole steps (the stamps stay on the grid).
 MAX_CATCH_UP_S = 5.0
+#: On a wall clock, how far [steps] the plant's grid times lie before the ticks.
+WALL_CLOCK_LEAD = 0.5
 RoadSample = NamedTuple('RoadSample', [(field, float) for field in
                                        CornerSample._fields + MACPHERSON_RIDE_TOPICS])
 ROAD_FLOAT_TOPICS = MACPHERSON_FLOAT_TOPICS + MACPHERSON_RIDE_TOPICS
@@ -91,6 +97,9 @@ class RoadDrive:
         self._subscriptions: list[Any] = []
         self._throttle = WarningThrottle(WARNING_PERIOD_NS)
         self._clock = node.get_clock().handle
+        #: How long [ns] before a tick the grid time it publishes lies, at the anchor.
+        self.lead_ns = 0 if node.get_parameter('use_sim_time').value else round(
+            WALL_CLOCK_LEAD * road.step * 1e9)
 
     # --- inputs ---------------------------------------------------------------------------
     def start_inputs(self) -> None:
@@ -159,7 +168,7 @@ class RoadDrive:
                 self._logger.warning(
                     f'clock jumped back {(self.last_now_ns - now_ns) * 1e-9:.6g} s: '
                     'the plant goes on from its state at the new time')
-            self.start_ns = now_ns - round(plant.state.time * 1e9)
+            self.start_ns = now_ns - round(plant.state.time * 1e9) - self.lead_ns
         self.last_now_ns = now_ns
         elapsed = (now_ns - self.start_ns) * 1e-9
         behind = elapsed - plant.state.time

@@ -45,6 +45,13 @@ class LoopTimer:
         self.callback = callback
         #: The next deadline [ns, CLOCK_MONOTONIC].
         self.due_ns = now_ns + self.period_ns
+        #: While the callback runs: how late [ns] it was called after the last deadline
+        #: passed (0 ... period), so a tick can tell the time it was due at.
+        self.late_ns = 0
+        #: While the callback runs: that deadline [ns, CLOCK_MONOTONIC].  A callback reads
+        #: its lateness against it next to its own clock reading (:meth:`TickLoop.now_ns`),
+        #: so a stall between the loop's reading and the callback's does not shift it.
+        self.deadline_ns = self.due_ns
 
     def fire_if_due(self, now_ns: int) -> bool:
         """Run the callback when its deadline has passed; True if it ran."""
@@ -53,6 +60,8 @@ class LoopTimer:
             return False
         # Next deadline on the period grid after now: late by k periods skips k ticks.
         self.due_ns += (late_ns // self.period_ns + 1) * self.period_ns
+        self.late_ns = late_ns % self.period_ns
+        self.deadline_ns = now_ns - self.late_ns
         self.callback()
         return True
 
@@ -63,6 +72,10 @@ class TickLoop:
     def __init__(self, clock_ns: Callable[[], int] = time.monotonic_ns) -> None:
         self._clock_ns = clock_ns
         self._timers: list[LoopTimer] = []
+
+    def now_ns(self) -> int:
+        """Return the loop's clock [ns, CLOCK_MONOTONIC unless another was given]."""
+        return self._clock_ns()
 
     @property
     def timers(self) -> tuple[LoopTimer, ...]:

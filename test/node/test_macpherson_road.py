@@ -18,9 +18,10 @@ macpherson_node's ``drive.mode: road`` over real DDS, the node in its own proces
 The plant is started managed and activated once the test's subscriptions are matched,
 so its first sample (plant time 0, at rest) is received: sample k is stamped k ride.step
 after it.  Without a command it reproduces the library's converged history (bump with
-lift-off and landing); a constant command moves the rest to the library's equilibrium
-and is dropped after ride.command_timeout; clamping, semi-active and refusals; the
-skyhook loop (iscm-skyhook, a third process) lowers the body acceleration RMS.
+lift-off and landing), and starts again from rest after a managed cleanup and
+configure; a constant command moves the rest to the library's equilibrium and is dropped
+after ride.command_timeout; clamping, semi-active and refusals; the skyhook loop
+(iscm-skyhook, a third process) lowers the body acceleration RMS.
 """
 
 import contextlib
@@ -36,7 +37,7 @@ from iscm_ros.parameters import load_parameter_file
 from iscm_ros.parameters.corner import build_corner_config
 from iscm_ros.ride import (build_ride_parameters, build_road, QuarterCar, RideIntegrator,
                            simulate, static_equilibrium)
-from lifecycle_client import change_state
+from lifecycle_client import change_state, wait_until_quiet
 from lifecycle_msgs.msg import Transition
 from macpherson_harness import corner_node
 import numpy as np
@@ -156,6 +157,39 @@ def test_no_command_reproduces_the_library_history_with_lift_off(domain):
     assert np.all(np.isfinite(heave)) and np.all(np.isfinite(tyre))
 
 
+def test_a_managed_restart_starts_again_from_the_static_equilibrium(domain):
+    # configure -> activate -> deactivate -> cleanup -> configure -> activate: cleanup
+    # drops the plant, so the second configure starts a new one at rest (plant time 0).
+    model, _ = model_of(**BUMP)
+    rest = static_equilibrium(model)
+    ride_topics = [f'/{topic}' for topic in MACPHERSON_RIDE_TOPICS]
+
+    def run_past_the_bump():
+        activate(listener)
+        assert listener.wait_for(lambda: len(listener.received('/joint_states')) > 0 and (
+            (stamp_ns(listener.received('/joint_states')[-1])
+             - stamp_ns(listener.received('/joint_states')[0])) * 1e-9 > 0.5), 30.0)
+        assert change_state(listener, NODE, Transition.TRANSITION_DEACTIVATE)
+        wait_until_quiet(listener, ['/joint_states'] + ride_topics)
+        heave, tyre = floats(listener, 'body_heave'), floats(listener, 'tyre_force')
+        published = {topic: floats(listener, topic[1:]) for topic in ride_topics}
+        assert change_state(listener, NODE, Transition.TRANSITION_CLEANUP)
+        listener.clear()
+        return heave, tyre, published
+
+    with Listener(domain) as listener, road_node(domain, **BUMP) as node:
+        subscribe(listener)
+        runs = [run_past_the_bump(), run_past_the_bump()]
+        assert node.stop()[0] == 0
+    for heave, tyre, published in runs:
+        # Each run's first sample is a new plant at rest, whatever the last one did.
+        assert heave[0] == pytest.approx(rest.body_heave, abs=1e-12)
+        assert tyre[0] == pytest.approx(rest.tyre_force, rel=1e-9)
+        assert np.max(np.abs(heave - rest.body_heave)) > 1e-3  # over the bump: moved
+        for topic, values in published.items():  # (a loaded host may skip ticks: no count)
+            assert values.size > 0 and np.all(np.isfinite(values)), topic
+
+
 def command_publisher(listener, topic='/strut_force_command'):
     publisher = listener.node.create_publisher(
         Float64, topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
@@ -240,13 +274,13 @@ def test_semi_active_clamping_and_refusals(domain):
         assert float(values['strut_force_command [N]']) == 1000.0
         # Non-finite commands: refused, counted, nothing of them applied (the last good
         # command stays, with its age, and times out).
-        for value in (math.nan, math.inf, -math.inf) * 10:
-            publisher.publish(Float64(data=value))
-            time.sleep(0.005)
-        # (Depth 1, best effort: a burst may lose some before they reach the node.)
-        _, _, values = wait_status(listener, lambda level, message, v: int(
-            v['strut_force_command refused']) >= 20)
-        assert int(values['strut_force_command refused']) <= 30
+        # Each sent until the node has refused more (depth 1, best effort: a loaded host
+        # may lose some on the way).
+        refused = 0
+        for value in (math.nan, math.inf, -math.inf):
+            _, _, values = send_until(listener, publisher, value, lambda level, message, v, r=(
+                refused): int(v['strut_force_command refused']) >= r + 5)
+            refused = int(values['strut_force_command refused'])
         assert float(values['strut_force_command [N]']) == 1000.0
         assert float(values['applied strut force [N]']) == 0.0
         listener.clear()

@@ -64,6 +64,36 @@ def test_a_late_tick_skips_the_missed_ones_and_keeps_the_phase(clock):
     assert len(calls) == 2
 
 
+def test_a_callback_knows_how_late_after_its_last_deadline_it_runs(clock):
+    # What a self-timed tick subtracts to step to the time it was due at.
+    loop = TickLoop(clock)
+    lates = []
+    timer = loop.create_timer(PERIOD_NS * 1e-9, lambda: lates.append(timer.late_ns))
+    start = clock.now_ns
+    for now_ns in (start + PERIOD_NS, start + 2 * PERIOD_NS + 150_000,
+                   start + 5 * PERIOD_NS + 400_000):  # on time, late, three periods on
+        clock.now_ns = now_ns
+        loop.run_due()
+    assert lates == [0, 150_000, 400_000]
+
+
+def test_a_callback_reads_its_lateness_against_the_deadline_it_fired_for(clock):
+    # A stall between the loop's reading and the callback's shifts both readings alike.
+    loop = TickLoop(clock)
+    lates = []
+
+    def tick():
+        clock.now_ns += 700_000  # the host stalls the callback 0.7 ms before it reads
+        lates.append(loop.now_ns() - timer.deadline_ns)
+    timer = loop.create_timer(PERIOD_NS * 1e-9, tick)
+    start = clock.now_ns
+    for now_ns in (start + PERIOD_NS, start + 2 * PERIOD_NS + 150_000,
+                   start + 5 * PERIOD_NS + 400_000):
+        clock.now_ns = now_ns
+        loop.run_due()
+    assert lates == [700_000, 850_000, 1_100_000]
+
+
 def test_destroyed_timers_never_fire_and_destroying_twice_is_harmless(clock):
     loop = TickLoop(clock)
     calls = []
