@@ -15,7 +15,8 @@ bash "$ROOT/scripts/setup_venv.sh"
 cd "$ROOT"
 
 targets=(test/)
-workers=(-n "${ISCM_TEST_WORKERS:-2}")
+# loadgroup: the tests of one xdist_group (a module's shared build) go to one worker.
+workers=(-n "${ISCM_TEST_WORKERS:-2}" --dist loadgroup)
 for arg in "$@"; do
     case "$arg" in
         -n | -n* | --numprocesses* | no:xdist) workers=() ;;

@@ -26,6 +26,7 @@ fails instead: CI has the sources, so a skip there would hide a broken install.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -85,18 +86,19 @@ class Ros2Process:
     """A long-running ``ros2 ...`` (launch, run) in its own process; a context manager."""
 
     def __init__(self, domain_id: int, args: Sequence[str],
-                 env: Optional[dict[str, str]] = None) -> None:
+                 env: Optional[dict[str, str]] = None, cwd: Optional[str] = None) -> None:
         self.args = [ros2(), *args]
         self.env = env or ros2_environment(domain_id)
+        self.cwd = cwd
         self.process: Optional[subprocess.Popen] = None
         self.output = ''
 
     def __enter__(self) -> 'Ros2Process':
         # A process group of its own, as a terminal's foreground job: Ctrl-C reaches
         # ros2 and the processes it started (ros2 run's executable) at once.
-        self.process = subprocess.Popen(self.args, env=self.env, stdout=subprocess.PIPE,
-                                        stderr=subprocess.STDOUT, text=True,
-                                        start_new_session=True)
+        self.process = subprocess.Popen(self.args, env=self.env, cwd=self.cwd,
+                                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                        text=True, start_new_session=True)
         return self
 
     def interrupt(self, timeout: float = 30.0) -> tuple[int, float]:
@@ -127,3 +129,14 @@ class Ros2Process:
                 os.killpg(self.process.pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+
+
+def assert_clean_exit(launch: Ros2Process) -> float:
+    """Ctrl-C a ``ros2 launch``: exit 0, every process it started 'finished cleanly'."""
+    status, seconds = launch.interrupt()
+    started = re.findall(r'process started with pid \[(\d+)\]', launch.output)
+    cleanly = re.findall(r'process has finished cleanly \[pid (\d+)\]', launch.output)
+    assert status == 0, launch.output[-3000:]
+    assert started and sorted(started) == sorted(cleanly), launch.output[-3000:]
+    assert 'process has died' not in launch.output
+    return seconds

@@ -22,14 +22,16 @@ import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
-#: rosdep key of each PyPI distribution named in setup.py (ros/rosdistro rosdep/python.yaml).
+#: rosdep key of each PyPI distribution named in setup.py (ros/rosdistro rosdep/python.yaml,
+#: checked against its 2026-08-22 copy).  ``mcap`` has no key of its own: rosdistro's
+#: ``mcap-ros2-support`` (a pip key) installs it as that package's dependency.
 ROSDEP_KEYS = {
     'catkin_pkg': 'python3-catkin-pkg',
     'hypothesis': 'python3-hypothesis',
     'lxml': 'python3-lxml',
     'matplotlib': 'python3-matplotlib',
-    'mcap': 'python3-mcap-pip',
-    'mcap-ros2-support': 'python3-mcap-ros2-support-pip',
+    'mcap': 'mcap-ros2-support',
+    'mcap-ros2-support': 'mcap-ros2-support',
     'numpy': 'python3-numpy',
     'packaging': 'python3-packaging',
     'pillow': 'python3-pil',
@@ -40,6 +42,8 @@ ROSDEP_KEYS = {
     'scipy': 'python3-scipy',
     'yourdfpy': 'python3-yourdfpy-pip',
 }
+#: Python keys of rosdistro not spelled python3-*.
+PYTHON_ONLY_KEYS = {'mcap-ros2-support'}
 #: In install_requires by the ament_python template (it builds the package); nothing imports it.
 BUILD_ONLY = {'setuptools'}
 
@@ -54,9 +58,9 @@ def _setup_keywords() -> dict:
 
 
 def _python_keys(dependencies) -> set[str]:
-    """Return the rosdep keys of Python packages (python3-*) among package.xml dependencies."""
+    """Return the rosdep keys of Python packages among package.xml dependencies."""
     return {dependency.name for dependency in dependencies
-            if dependency.name.startswith('python3-')}
+            if dependency.name.startswith('python3-') or dependency.name in PYTHON_ONLY_KEYS}
 
 
 @pytest.fixture(scope='module')

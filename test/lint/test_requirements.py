@@ -18,11 +18,11 @@ The pins install on every supported Python, and the package needs nothing but it
 ``requirements/python-versions`` lists the Python versions ``scripts/setup_venv.sh`` accepts.
 For each one, every platform-specific wheel that ``requirements/*.txt`` resolves to on this
 machine (``pip install --dry-run --report``) must exist on the index for that version
-(``pip download --no-deps --python-version X --only-binary=:all:``); pure wheels and sdists
-must allow it (``Requires-Python``).  So a pin without a wheel for a supported Python fails.
+(``pip install --dry-run --no-deps --only-binary=:all: --python-version X``: pip's finder,
+reading the index's metadata, downloads no wheel); pure wheels and sdists must allow it
+(``Requires-Python``).  So a pin without a wheel for a supported Python fails.
 Without any index answering (no network) those tests skip, saying so; any other pip
-failure fails them.  The wheels stay in a temporary directory, so a later run asks the
-index only for pins it has not seen.
+failure fails them.
 
 Beside the pip venv, the package must work from a system install (``/opt/ros/jazzy`` and
 ``rosdep install --from-paths src -y --ignore-src``): every module the package, its launch
@@ -41,14 +41,13 @@ import tempfile
 import xml.etree.ElementTree as ElementTree
 
 from packaging.specifiers import SpecifierSet
-from packaging.utils import canonicalize_name, parse_wheel_filename
+from packaging.utils import canonicalize_name
 from packaging.version import Version
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 REQUIREMENTS = (REPO_ROOT / 'requirements' / 'ros.txt', REPO_ROOT / 'requirements' / 'test.txt')
 VERSIONS_FILE = REPO_ROOT / 'requirements' / 'python-versions'
-WHEEL_CACHE = Path(tempfile.gettempdir()) / 'iscm-wheel-check'
 PIP = [sys.executable, '-m', 'pip', '--disable-pip-version-check', '--no-input',
        '--retries', '2', '--timeout', '30']
 #: pip's words for "the index did not answer", as opposed to "it has no such file".
@@ -62,8 +61,8 @@ PYTHON_KEYS = {
     'hypothesis': 'python3-hypothesis',
     'lxml': 'python3-lxml',
     'matplotlib': 'python3-matplotlib',
-    'mcap': 'python3-mcap-pip',
-    'mcap_ros2': 'python3-mcap-ros2-support-pip',
+    'mcap': 'mcap-ros2-support',  # rosdistro has no key for mcap: it comes with this one
+    'mcap_ros2': 'mcap-ros2-support',
     'numpy': 'python3-numpy',
     'packaging': 'python3-packaging',
     'PIL': 'python3-pil',
@@ -126,10 +125,6 @@ def _key(item: dict) -> tuple:
     return canonicalize_name(item['metadata']['name']), Version(item['metadata']['version'])
 
 
-def _wheels_in(directory: Path) -> set[tuple]:
-    return {parse_wheel_filename(path.name)[:2] for path in directory.glob('*.whl')}
-
-
 def test_the_supported_versions_are_consecutive_and_include_this_python():
     versions = supported_versions()
     assert versions, f'{VERSIONS_FILE} lists no version'
@@ -182,24 +177,26 @@ def test_every_pin_installs_on_every_supported_python(version):
                and Version(f'{version}.0') not in SpecifierSet(
                    item['metadata']['requires_python'])]
     assert not refused, f'Python {version}: {refused}'
-    target = WHEEL_CACHE / version
-    target.mkdir(parents=True, exist_ok=True)
-
-    def present(item: dict) -> bool:
-        wheels = _wheels_in(target)
-        if is_pinned(item):
-            return _key(item) in wheels
-        return _key(item)[0] in {name for name, _ in wheels}
-
-    to_fetch = [_pin(item) if is_pinned(item) else item['metadata']['name']
-                for item in platform if not present(item)]
-    if to_fetch:
-        result = _pip('download', '--no-deps', '--only-binary=:all:', '--python-version',
-                      version, '--quiet', '--dest', str(target), *to_fetch)
+    # pip's own finder, as an install on that version would choose, without downloading a
+    # wheel (the index's metadata files answer --dry-run): one process for all the pins.
+    wanted = [_pin(item) if is_pinned(item) else item['metadata']['name'] for item in platform]
+    with tempfile.TemporaryDirectory() as scratch:
+        pins, report = Path(scratch) / 'pins.txt', Path(scratch) / 'report.json'
+        pins.write_text('\n'.join(wanted) + '\n', encoding='utf-8')
+        result = _pip('install', '--dry-run', '--no-deps', '--only-binary=:all:',
+                      '--ignore-requires-python', '--python-version', version, '--target',
+                      str(Path(scratch) / 'target'), '--quiet', '--report', str(report),
+                      '-r', str(pins))
         missing = re.findall(r'No matching distribution found for (\S+)', result.stderr)
         assert result.returncode == 0, (f'Python {version}: no wheel for {missing or "?"}; '
                                         + result.stderr[-2000:])
-    assert all(present(item) for item in platform)
+        chosen = json.loads(report.read_text(encoding='utf-8'))['install']
+    found = {_key(item): _file_name(item) for item in chosen}
+    for item in platform:
+        if is_pinned(item):
+            assert _key(item) in found, f'Python {version}: pip chose no {_pin(item)}'
+    names = {name for name, _ in found}
+    assert all(_key(item)[0] in names for item in platform)
 
 
 # --- a system install needs only what package.xml declares --------------------------------

@@ -22,7 +22,8 @@ their namespaces at their rate (judged from the stamps), Ctrl-C ends every proce
 refused with the rule) and ``ros2 lifecycle get/set/nodes`` through every transition.
 Skipped, saying why, on a machine without the ros2 CLI sources; failed in CI instead.
 Each ``ros2`` call runs without the daemon (``--no-daemon``: a daemon outlives the test and
-its domain) and spins 3 s for discovery.
+its domain) and spins 1 s for discovery; a call that found no node did nothing and is
+repeated (:func:`_ros2`), and the service calls wait for their service themselves.
 """
 
 import os
@@ -33,7 +34,7 @@ from iscm_ros.entry_points import EXECUTABLES as ENTRY_POINTS
 from iscm_ros.tools.ros_env import random_domain_id
 import numpy as np
 import pytest
-from ros2_cli import Ros2Process, run_ros2
+from ros2_cli import assert_clean_exit, Ros2Process, run_ros2
 from ros_harness import Listener, stamp_ns
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -45,30 +46,24 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 EXECUTABLES = tuple(sorted(ENTRY_POINTS))
 
 
+#: What a ros2 verb says when its spin discovered neither the node nor the topic.
+UNDISCOVERED = ('Node not found', 'Could not determine the type for the passed topic')
+
+
 def _ros2(domain, *args, timeout=40.0):
     """
-    Run ``ros2 ARGS`` until it finds its node (it says 'Node not found' until discovery).
+    Run ``ros2 ARGS`` until it finds its node or topic (until discovery it says so).
 
-    Without the daemon each call discovers the graph anew: on a loaded host a 3 s spin is
-    not always enough.  Only 'Node not found' is retried: nothing was done then.
+    Without the daemon each call discovers the graph anew: on a loaded host a 1 s spin is
+    not always enough.  Only those answers are retried: nothing was done then.
     """
     deadline = time.monotonic() + timeout
     while True:
         result = run_ros2(domain, list(args))
-        if 'Node not found' not in result.stderr or time.monotonic() > deadline:
+        if not any(words in result.stderr for words in UNDISCOVERED) \
+                or time.monotonic() > deadline:
             return result
         time.sleep(0.5)
-
-
-def _assert_clean_exit(launch):
-    """Ctrl-C: exit 0 and every process the launch started 'finished cleanly'."""
-    status, seconds = launch.interrupt()
-    started = re.findall(r'process started with pid \[(\d+)\]', launch.output)
-    cleanly = re.findall(r'process has finished cleanly \[pid (\d+)\]', launch.output)
-    assert status == 0, launch.output[-3000:]
-    assert started and sorted(started) == sorted(cleanly), launch.output[-3000:]
-    assert 'process has died' not in launch.output
-    return seconds
 
 
 def _assert_at_rate(listener, topic, rate_hz, count=60, timeout=30.0):
@@ -137,7 +132,7 @@ def test_ros2_launch_of_every_launch_file(case):
                 right = listener.received('/car/front_right/half_track')[-1].data
                 # Mirrored: the right corner's half track is the left's magnitude (> 0 both).
                 assert left > 0.0 and right > 0.0
-            _assert_clean_exit(launch)
+            assert_clean_exit(launch)
 
 
 def test_managed_false_autostart_leaves_it_unconfigured_for_ros2_lifecycle():
@@ -150,14 +145,14 @@ def test_managed_false_autostart_leaves_it_unconfigured_for_ros2_lifecycle():
             deadline = time.monotonic() + 30.0
             while time.monotonic() < deadline:
                 nodes = run_ros2(domain, ['lifecycle', 'nodes', '--no-daemon', '--spin-time',
-                                          '3'])
+                                          '1'])
                 if node in nodes.stdout.split():
                     break
                 time.sleep(0.5)
             assert node in nodes.stdout.split(), nodes.stdout + nodes.stderr
 
             def state():
-                result = _ros2(domain, 'lifecycle', 'get', '--no-daemon', '--spin-time', '3', node)
+                result = _ros2(domain, 'lifecycle', 'get', '--no-daemon', '--spin-time', '1', node)
                 return result.stdout.split(' [')[0].strip()
 
             assert state() == 'unconfigured'
@@ -166,17 +161,17 @@ def test_managed_false_autostart_leaves_it_unconfigured_for_ros2_lifecycle():
             for transition, expected in (('configure', 'inactive'), ('activate', 'active'),
                                          ('deactivate', 'inactive'),
                                          ('cleanup', 'unconfigured')):
-                result = _ros2(domain, 'lifecycle', 'set', '--no-daemon', '--spin-time', '3',
+                result = _ros2(domain, 'lifecycle', 'set', '--no-daemon', '--spin-time', '1',
                                node, transition)
                 assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
                 assert state() == expected
                 if expected == 'active':
                     _assert_at_rate(listener, '/rig/joint_states', 100.0, count=30)
-            result = _ros2(domain, 'lifecycle', 'set', '--no-daemon', '--spin-time', '3', node,
+            result = _ros2(domain, 'lifecycle', 'set', '--no-daemon', '--spin-time', '1', node,
                            'shutdown')
             assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
             assert state() == 'finalized'
-            _assert_clean_exit(launch)
+            assert_clean_exit(launch)
 
 
 def test_ros2_param_get_set_dump_load_and_a_refused_set(tmp_path):
@@ -185,31 +180,31 @@ def test_ros2_param_get_set_dump_load_and_a_refused_set(tmp_path):
     with Ros2Process(domain, ['run', 'iscm_ros', 'iscm_node', '--ros-args',
                               '-r', '__ns:=/rig', '--params-file',
                               f'{REPO}/config/iscm.yaml']) as run:
-        got = _ros2(domain, 'param', 'get', '--no-daemon', '--spin-time', '3', node,
+        got = _ros2(domain, 'param', 'get', '--no-daemon', '--spin-time', '1', node,
                     'publish_rate')
         assert got.stdout.strip() == 'Double value is: 100.0', got.stdout + got.stderr
-        refused = _ros2(domain, 'param', 'set', '--no-daemon', '--spin-time', '3', node,
+        refused = _ros2(domain, 'param', 'set', '--no-daemon', '--spin-time', '1', node,
                         'publish_rate', '-5.0')
         # Refused by the range its descriptor declares, the rule in the answer.
         refusal = refused.stdout + refused.stderr
         assert 'Setting parameter failed' in refusal and 'publish_rate' in refusal
         assert '-5.0' in refusal and 'Min: 0.0' in refusal, refusal
-        done = _ros2(domain, 'param', 'set', '--no-daemon', '--spin-time', '3', node,
+        done = _ros2(domain, 'param', 'set', '--no-daemon', '--spin-time', '1', node,
                      'publish_rate', '50.0')
         assert done.stdout.strip() == 'Set parameter successful', done.stdout + done.stderr
-        dump = _ros2(domain, 'param', 'dump', '--no-daemon', '--spin-time', '3', node)
+        dump = _ros2(domain, 'param', 'dump', '--no-daemon', '--spin-time', '1', node)
         assert 'publish_rate: 50.0' in dump.stdout, dump.stdout
         dumped = tmp_path / 'dump.yaml'
         dumped.write_text(dump.stdout.replace('publish_rate: 50.0', 'publish_rate: 80.0'),
                           encoding='utf-8')
-        load = _ros2(domain, 'param', 'load', '--no-daemon', '--spin-time', '3', node,
+        load = _ros2(domain, 'param', 'load', '--no-daemon', '--spin-time', '1', node,
                      str(dumped))
         assert 'Set parameter publish_rate successful' in load.stdout, load.stdout + load.stderr
-        got = _ros2(domain, 'param', 'get', '--no-daemon', '--spin-time', '3', node,
+        got = _ros2(domain, 'param', 'get', '--no-daemon', '--spin-time', '1', node,
                     'publish_rate')
         assert got.stdout.strip() == 'Double value is: 80.0'
-        echo = run_ros2(domain, ['topic', 'echo', '--no-daemon', '--spin-time', '3', '--once',
-                                 '/rig/joint_states'])
+        echo = _ros2(domain, 'topic', 'echo', '--no-daemon', '--spin-time', '1', '--once',
+                     '/rig/joint_states')
         assert 'crank_joint' in echo.stdout and 'position:' in echo.stdout, echo.stderr
         status, _ = run.interrupt()
         assert status == 0, run.output[-2000:]

@@ -65,17 +65,27 @@ def _finite(value):
 HAS_COMPILER = shutil.which(os.environ.get('CC', 'cc')) is not None
 
 
-def test_bench_json_has_every_figure_finite():
+def run_bench(*sections):
+    """Run ``iscm-bench`` on ``sections`` with the smallest settings; its JSON report."""
     env = dict(os.environ)
     env['PYTHONPATH'] = os.pathsep.join([REPO] + [p for p in env.get('PYTHONPATH', '')
                                                   .split(os.pathsep) if p])
     result = subprocess.run(
         [sys.executable, '-m', 'iscm_ros.tools.bench', '--duration', '1', '--warmup', '0.3',
-         '--rates', '200', '--executor', 'events', '--json'],
+         '--rates', '200', '--executor', 'events', '--json', '--sections', ','.join(sections)],
         cwd=REPO, env=env, capture_output=True, text=True, timeout=240)
     assert result.returncode == 0, result.stdout[-2000:] + result.stderr[-2000:]
     report = json.loads(result.stdout)
+    for row in report['rows']:
+        assert _finite(row['value']), row
+        assert row['pass'] in (True, False, None)
+    return report
 
+
+# The smoke run in four parts (each a bench run of its own sections), so that the test
+# workers share it.
+def test_bench_json_kinematics_nodes_and_suspension_figures_are_finite():
+    report = run_bench('kinematics', 'nodes', 'suspension')
     assert set(KINEMATICS_KEYS) <= set(report['kinematics'])
     assert all(_finite(report['kinematics'][key]) for key in KINEMATICS_KEYS), \
         report['kinematics']
@@ -108,11 +118,9 @@ def test_bench_json_has_every_figure_finite():
     assert {row['key'] for row in node_rows} == {
         key for key, *_ in bench.NODE_FIGURES + bench.CONTEXT_FIGURES}
     ratio_keys = {key for key, *_ in bench.NODE_FIGURES}
-    for row in rows:
-        assert _finite(row['value']), row
-        if row in node_rows and row['key'] in ratio_keys:
+    for row in node_rows:
+        if row['key'] in ratio_keys:
             assert _finite(row['ratio']), row
-        assert row['pass'] in (True, False, None)
     # Kinematics targets are reported; 200 Hz has no node targets.
     assert [row['pass'] is not None for row in rows if row['section'] == 'kinematics'] \
         == [True, True, False, True]
@@ -123,11 +131,16 @@ def test_bench_json_has_every_figure_finite():
     assert any(row['subject'] == 'macpherson_node (events)' for row in rows)
     assert {row['subject'] for row in rows if row['section'] == 'macpherson node @ 200 Hz'} \
         == {'baseline (corner)', 'macpherson_node (events)'}
-    # The ride library's run has its target at any rate (10 s of road, not a node rate).
+    # 200 Hz has no node targets.
     assert all(row['pass'] is None for row in rows
-               if row['section'] not in ('kinematics', 'suspension', 'quarter_car'))
+               if row['section'] not in ('kinematics', 'suspension'))
+    assert all(run['subscriber'] == 'raw' for run in report['nodes'])
 
-    # Typed subscribers: the same runs plus the C floor, all on every topic of the node.
+
+def test_bench_json_typed_figures_are_finite():
+    """Typed subscribers: the same runs plus the C floor, all on every topic of the node."""
+    report = run_bench('typed')
+    rows = report['rows']
     typed = report['typed']
     typed_runs = {(run['node'], run['executor']): run for run in typed['nodes']}
     expected = {('baseline', None), ('iscm_node', 'events'), ('baseline_corner', None),
@@ -144,7 +157,6 @@ def test_bench_json_has_every_figure_finite():
                                                 'floor_corner')
             else FLOAT_TOPICS)}
         assert all(rate > 0.0 for rate in run['topic_rates_hz'].values()), run
-    assert all(run['subscriber'] == 'raw' for run in report['nodes'])
     floor_rows = [row for row in rows if row['key'] == 'cpu_over_floor']
     python_floor = 'CPU / floor (Python, rclpy, 7 topics)'
     expected = {('baseline', python_floor), ('iscm_node (events)', python_floor)}
@@ -157,6 +169,10 @@ def test_bench_json_has_every_figure_finite():
     assert {(row['subject'], row['figure']) for row in floor_rows} == expected
     assert all(_finite(row['value']) and row['pass'] is None for row in floor_rows)
 
+
+def test_bench_json_drive_figures_are_finite():
+    report = run_bench('drive')
+    rows = report['rows']
     # Driven by the bench's JointState feed: every output carries an input stamp.
     drive_runs = {(run['node'], run['executor']): run for run in report['drive']['nodes']}
     assert set(drive_runs) == {('baseline', None), ('iscm_node', 'events'),
@@ -172,6 +188,16 @@ def test_bench_json_has_every_figure_finite():
     assert {row['subject'] for row in drive_rows} == {'baseline', 'iscm_node (events)',
                                                       'floor (Python, rclpy, relay)'}
     assert all(row['pass'] is None for row in drive_rows if row['subject'].startswith('floor'))
+
+
+def test_bench_json_ride_figures_are_finite():
+    report = run_bench('quarter_car', 'ride')
+    rows = report['rows']
+    assert {row['section'] for row in rows} == {'quarter_car', 'ride @ 200 Hz'}
+    # The ride library's run has its target at any rate (10 s of road, not a node rate).
+    assert all(row['pass'] is not None for row in rows if row['section'] == 'quarter_car'
+               and 'CPU' in row['figure'])
+    assert all(row['pass'] is None for row in rows if row['section'] != 'quarter_car')
 
 
 def test_the_sections_are_the_files_of_bench_sections_in_their_documented_order():
