@@ -65,8 +65,13 @@ def _rank(topic: str) -> int:
     return {DRIVE_TOPIC: 0, JOINT_STATES_TOPIC: 1}.get(name, 2)
 
 
+def joint_state_channels(channels: list[Any]) -> list[Any]:
+    """Return JointState channels in the order a joint is looked for: drive, state, others."""
+    return sorted(channels, key=lambda c: (_rank(c.topic), c.topic))
+
+
 def _joint_rows(reader: Any, channels: list[Any], joint: str) -> list[tuple[int, float]]:
-    for channel in sorted(channels, key=lambda c: (_rank(c.topic), c.topic)):
+    for channel in joint_state_channels(channels):
         rows = []
         for _, _, _, message in reader.iter_decoded_messages(topics=[channel.topic]):
             if joint in message.name:

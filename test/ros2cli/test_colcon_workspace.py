@@ -1,0 +1,149 @@
+# Copyright 2026 iscm_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The workspace route of docs/deployment.md, step by step, through the real ``ros2`` tools.
+
+A temporary workspace with the repository at ``src/iscm_ros`` (a symlink: where
+``git clone ... iscm_ros`` puts it), ``colcon build --packages-select iscm_ros`` run in it
+over the pip ROS environment (the venv on ``AMENT_PREFIX_PATH`` and ``PATH`` stands for
+``source /opt/ros/jazzy/setup.bash``), then ``install/setup.bash`` sourced: the package
+resolves to the workspace's install (its prefix, its Python module) and not to the venv's
+pip install, ``ros2 pkg executables`` lists every executable, ``ros2 run iscm_ros
+iscm_node --params-file install/.../iscm.yaml`` and ``ros2 launch iscm_ros iscm.launch.py
+namespace:=front_left`` start the workspace's node, which publishes at its rate, and Ctrl-C
+ends them cleanly.  One build for the module (a fixture), in one xdist group
+(scripts/test.sh runs ``--dist loadgroup``) so that a parallel run builds it once.
+"""
+
+import os
+from pathlib import Path
+import subprocess
+import time
+
+from iscm_ros.entry_points import EXECUTABLES as ENTRY_POINTS
+from iscm_ros.tools.ros_env import random_domain_id
+import pytest
+from ros2_cli import assert_clean_exit, ros2, ros2_environment, Ros2Process, run_ros2
+from ros_harness import assert_matches_kinematics, Listener
+from sensor_msgs.msg import JointState
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.xdist_group('colcon_workspace')]
+
+REPO = Path(__file__).resolve().parents[2]
+PACKAGE = 'iscm_ros'
+BUILD_TIMEOUT_S = 300
+
+
+def _sourced(workspace, base):
+    """Return ``base`` as it is after ``source install/setup.bash`` in ``workspace``."""
+    result = subprocess.run(['bash', '-c', '. install/setup.bash && env -0'], cwd=workspace,
+                            env=base, capture_output=True, check=True, timeout=60)
+    return dict(entry.split('=', 1) for entry in result.stdout.decode().split('\0')
+                if '=' in entry)
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory):
+    """Build the package as docs/deployment.md says, once; its root, log and environment."""
+    ros2()  # skips (fails in CI) without the ros2 CLI, before the build
+    root = tmp_path_factory.mktemp('ws')
+    (root / 'src').mkdir()
+    (root / 'src' / PACKAGE).symlink_to(REPO, target_is_directory=True)
+    base = ros2_environment(random_domain_id())
+    base['COLCON_HOME'] = str(root / 'colcon_home')  # no user-level colcon configuration
+    start = time.monotonic()
+    build = subprocess.run(['colcon', 'build', '--packages-select', PACKAGE], cwd=root,
+                           env=base, stdin=subprocess.DEVNULL, capture_output=True, text=True,
+                           timeout=BUILD_TIMEOUT_S)
+    seconds = time.monotonic() - start
+    assert build.returncode == 0, build.stdout + build.stderr
+    print(f'colcon build: {seconds:.1f} s')
+    return {'root': root, 'build': build.stdout, 'env': _sourced(root, base),
+            'prefix': root / 'install' / PACKAGE}
+
+
+def _env(workspace, domain):
+    env = dict(workspace['env'])
+    env['ROS_DOMAIN_ID'] = str(domain)
+    return env
+
+
+def _child_commands(pid):
+    """Return the command lines of the processes whose parent is ``pid`` (from /proc)."""
+    commands = []
+    for entry in filter(str.isdigit, os.listdir('/proc')):
+        try:
+            with open(f'/proc/{entry}/stat', encoding='utf-8') as stream:
+                parent = int(stream.read().rsplit(')', 1)[1].split()[1])
+            if parent == pid:
+                with open(f'/proc/{entry}/cmdline', 'rb') as stream:
+                    commands.append(stream.read().decode().split('\0'))
+        except (OSError, IndexError, ValueError):
+            continue  # ended meanwhile
+    return commands
+
+
+def _runs_installed_node(workspace, process):
+    """Whether ``process`` (ros2 run / launch) started the workspace's lib/iscm_ros/iscm_node."""
+    executable = str(workspace['prefix'] / 'lib' / PACKAGE / 'iscm_node')
+    return any(executable in command for command in _child_commands(process.process.pid))
+
+
+def test_the_workspace_install_shadows_the_pip_install(workspace):
+    assert f'Finished <<< {PACKAGE}' in workspace['build'], workspace['build']
+    domain = random_domain_id()
+    env = _env(workspace, domain)
+    prefix = run_ros2(domain, ['pkg', 'prefix', PACKAGE], env=env)
+    assert prefix.stdout.strip() == str(workspace['prefix']), prefix.stdout + prefix.stderr
+    module = subprocess.run(['python3', '-c', 'import iscm_ros; print(iscm_ros.__file__)'],
+                            env=env, cwd=workspace['root'], capture_output=True, text=True,
+                            timeout=60, check=True)
+    assert module.stdout.startswith(str(workspace['prefix'] / 'lib')), module.stdout
+
+
+def test_ros2_pkg_executables_lists_every_executable(workspace):
+    domain = random_domain_id()
+    listed = run_ros2(domain, ['pkg', 'executables', PACKAGE], env=_env(workspace, domain))
+    assert listed.stdout.split() == [word for name in sorted(ENTRY_POINTS)
+                                     for word in (PACKAGE, name)], listed.stderr
+
+
+def test_ros2_run_of_the_built_node_publishes_and_stops_on_ctrl_c(workspace):
+    domain = random_domain_id()
+    params = workspace['prefix'] / 'share' / PACKAGE / 'config' / 'iscm.yaml'
+    with Listener(domain) as listener:
+        listener.subscribe('/joint_states', JointState)
+        with Ros2Process(domain, ['run', PACKAGE, 'iscm_node', '--ros-args', '--params-file',
+                                  str(params.relative_to(workspace['root']))],
+                         env=_env(workspace, domain), cwd=workspace['root']) as run:
+            messages = listener.wait_for_messages('/joint_states', 20)
+            assert _runs_installed_node(workspace, run)
+            status, _ = run.interrupt()
+    assert len(messages) >= 20, run.output[-2000:]
+    assert_matches_kinematics(messages)
+    assert status == 0 and 'Traceback' not in run.output, run.output[-2000:]
+
+
+def test_ros2_launch_of_the_built_package_starts_and_stops_cleanly(workspace):
+    domain = random_domain_id()
+    with Listener(domain) as listener:
+        listener.subscribe('/front_left/joint_states', JointState)
+        with Ros2Process(domain, ['launch', PACKAGE, 'iscm.launch.py', 'namespace:=front_left'],
+                         env=_env(workspace, domain), cwd=workspace['root']) as launch:
+            messages = listener.wait_for_messages('/front_left/joint_states', 20)
+            assert _runs_installed_node(workspace, launch)
+            assert_clean_exit(launch)
+    assert len(messages) >= 20, launch.output[-2000:]
+    assert 'Traceback' not in launch.output, launch.output[-2000:]
