@@ -84,6 +84,9 @@ RSS_GROWTH_KIB = 2048
 FRESH, REQUESTS, ANSWER_S = 3, 5, 0.5
 #: How long a fresh sample may go unanswered before the test fails [s].
 FRESH_TIMEOUT_S = 10.0
+#: A fresh sample unanswered this long is sent again [s]: the inputs are best effort, so
+#: DDS may drop one on a loaded host; the delay still counts from the first send.
+RESEND_S = 0.25
 #: The line a node with inputs logs for its default executor.
 AUTO_LINE = 'executor auto: single_threaded'
 QUARTER_CAR = os.path.join(REPO, 'config', 'quarter_car.yaml')
@@ -124,11 +127,16 @@ class Fresh:
         raise NotImplementedError
 
     @staticmethod
-    def wait_answer(listener: Listener, sent: float, answered: Callable[[], bool],
+    def wait_answer(listener: Listener, send: Callable[[], None], answered: Callable[[], bool],
                     what: str) -> float:
-        assert listener.wait_for(answered, FRESH_TIMEOUT_S), \
-            f'no answer to the fresh {what} after the flood'
-        return time.monotonic() - sent
+        """Send, re-send every RESEND_S until ``answered()``; return the delay since the first."""
+        sent = time.monotonic()
+        deadline = sent + FRESH_TIMEOUT_S
+        while True:
+            send()
+            if listener.wait_for(answered, min(RESEND_S, deadline - time.monotonic())):
+                return time.monotonic() - sent
+            assert time.monotonic() < deadline, f'no answer to the fresh {what} after the flood'
 
 
 class StampedJointState(Fresh):
@@ -138,10 +146,9 @@ class StampedJointState(Fresh):
         """Wait for nothing: a follower publishes only what it is sent."""
 
     def probe(self, listener, namespace, publisher, kind, k):
-        stamp, sent = time.time_ns(), time.monotonic()
-        publisher.publish(fresh_sample(kind, stamp))
-        topic = f'{namespace}/joint_states'
-        return self.wait_answer(listener, sent, lambda: any(
+        stamp, topic = time.time_ns(), f'{namespace}/joint_states'
+        sample = fresh_sample(kind, stamp)
+        return self.wait_answer(listener, lambda: publisher.publish(sample), lambda: any(
             stamp_ns(m) == stamp for m in listener.received(topic)), f'sample stamped {stamp}')
 
 
@@ -157,11 +164,11 @@ class HeldValue(Fresh):
 
     def probe(self, listener, namespace, publisher, kind, k):
         value, topic = self.VALUES[k % len(self.VALUES)], f'{namespace}/road_height'
-        since, sent = time.time(), time.monotonic()
-        publisher.publish(Float64(data=value))
-        return self.wait_answer(listener, sent, lambda: any(
-            m.data == value for m in received_since(listener, topic, since)),
-            f'road height {value} m')
+        since = time.time()
+        return self.wait_answer(listener, lambda: publisher.publish(Float64(data=value)),
+                                lambda: any(m.data == value
+                                            for m in received_since(listener, topic, since)),
+                                f'road height {value} m')
 
 
 class ForceJump(Fresh):
@@ -170,8 +177,8 @@ class ForceJump(Fresh):
 
     strut_force is spring + damper + the applied command: the command appears in it at
     the next plant step, the spring and damper move only as the body does.  The rest
-    value is the one before the flood; once answered, a 0 N command ends the pulse and the
-    corner settles before the next probe.
+    value is the one before the flood; each probe first sends 0 N (ending the last pulse)
+    until the corner is back at rest.
     """
 
     def subscribe(self, listener, namespace):
@@ -186,16 +193,21 @@ class ForceJump(Fresh):
 
     def probe(self, listener, namespace, publisher, kind, k):
         topic, rest = f'{namespace}/strut_force', self.rest
-        assert listener.wait_for(lambda: abs(listener.received(topic)[-1].data - rest)
-                                 < 0.05 * FRESH_FORCE, FRESH_TIMEOUT_S), 'no rest to probe at'
-        since, sent = time.time(), time.monotonic()
-        publisher.publish(Float64(data=FRESH_FORCE))
-        delay = self.wait_answer(listener, sent, lambda: any(
-            m.data - rest > 0.5 * FRESH_FORCE for m in received_since(listener, topic, since)),
-            f'strut force command {FRESH_FORCE} N (probe {k}; strut_force at rest {rest} N, '
-            f'since: {[m.data for m in received_since(listener, topic, since)][::50]} N)')
-        publisher.publish(Float64(data=0.0))
-        return delay
+
+        def at_rest() -> bool:
+            return abs(listener.received(topic)[-1].data - rest) < 0.05 * FRESH_FORCE
+
+        def jumped() -> bool:
+            return any(m.data - rest > 0.5 * FRESH_FORCE
+                       for m in received_since(listener, topic, since))
+
+        # 0 N (the end of the last pulse; none before the first) until the corner is at rest.
+        self.wait_answer(listener, lambda: publisher.publish(Float64(data=0.0)), at_rest,
+                         f'0 N (a rest to probe at; strut_force at rest {rest} N)')
+        since = time.time()
+        return self.wait_answer(
+            listener, lambda: publisher.publish(Float64(data=FRESH_FORCE)), jumped,
+            f'strut force command {FRESH_FORCE} N (probe {k}; strut_force at rest {rest} N)')
 
 
 class SkyhookCommand(Fresh):
@@ -214,11 +226,11 @@ class SkyhookCommand(Fresh):
     def probe(self, listener, namespace, publisher, kind, k):
         value = self.VALUES[k % len(self.VALUES)]
         topic = f'{namespace}/{STRUT_FORCE_COMMAND_TOPIC}'
-        since, sent = time.time(), time.monotonic()
-        publisher.publish(Float64(data=value))
-        return self.wait_answer(listener, sent, lambda: any(
-            m.data == -GAIN * value for m in received_since(listener, topic, since)),
-            f'body velocity {value} m/s')
+        since = time.time()
+        return self.wait_answer(listener, lambda: publisher.publish(Float64(data=value)),
+                                lambda: any(m.data == -GAIN * value
+                                            for m in received_since(listener, topic, since)),
+                                f'body velocity {value} m/s')
 
 
 class SemiActiveGate(SkyhookCommand):
@@ -228,7 +240,7 @@ class SemiActiveGate(SkyhookCommand):
     The flood's strut velocities are all negative (shortening), so the command for a
     positive body velocity (-gain v < 0) is one no damper gives there: 0.  Every
     PING_S the test sends that body velocity; after a fresh positive strut velocity the
-    command -gain v passes.  A negative one then closes the gate again before the next probe.
+    command -gain v passes.  Each probe first closes the gate with a negative one.
     """
 
     PING_S = 0.01
@@ -240,21 +252,27 @@ class SemiActiveGate(SkyhookCommand):
             QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         try:
             assert listener.wait_for(lambda: body.get_subscription_count() > 0, 30.0)
-            self._until(listener, body, topic, 0.0, 'a closed gate')
+            # A negative strut velocity (the flood's sign) closes the gate; a positive opens it.
+            self._until(listener, body, topic, 0.0, 'a closed gate', publisher, -1.0)
             since, sent = time.time(), time.monotonic()
-            publisher.publish(Float64(data=1.0))
-            delay = self._until(listener, body, topic, -GAIN * PROBE_VELOCITY,
-                                'strut velocity 1.0 m/s', since) - sent
-            publisher.publish(Float64(data=-1.0))
-            return delay
+            return self._until(listener, body, topic, -GAIN * PROBE_VELOCITY,
+                               'strut velocity 1.0 m/s', publisher, 1.0, since) - sent
         finally:
             listener.node.destroy_publisher(body)
 
-    def _until(self, listener, body, topic, command, what, since=None):
-        """Ping body_velocity until ``command`` is answered; return time.monotonic() then."""
+    def _until(self, listener, body, topic, command, what, strut, velocity, since=None):
+        """
+        Ping body_velocity until ``command`` is answered; return time.monotonic() then.
+
+        The strut ``velocity`` is sent on ``strut`` first and again every RESEND_S.
+        """
         since = time.time() if since is None else since
         deadline = time.monotonic() + FRESH_TIMEOUT_S
+        resend_at = time.monotonic()
         while time.monotonic() < deadline:
+            if time.monotonic() >= resend_at:
+                strut.publish(Float64(data=velocity))
+                resend_at = time.monotonic() + RESEND_S
             body.publish(Float64(data=PROBE_VELOCITY))
             time.sleep(self.PING_S)
             if any(m.data == command for m in received_since(listener, topic, since)):
