@@ -20,10 +20,12 @@ A temporary workspace with the repository at ``src/iscm_ros`` (a symlink: where
 over the pip ROS environment (the venv on ``AMENT_PREFIX_PATH`` and ``PATH`` stands for
 ``source /opt/ros/jazzy/setup.bash``), then ``install/setup.bash`` sourced: the package
 resolves to the workspace's install (its prefix, its Python module) and not to the venv's
-pip install, ``ros2 pkg executables`` lists every executable, ``ros2 run iscm_ros
-iscm_node --params-file install/.../iscm.yaml`` and ``ros2 launch iscm_ros iscm.launch.py
-namespace:=front_left`` start the workspace's node, which publishes at its rate, and Ctrl-C
-ends them cleanly.  One build for the module (a fixture), in one xdist group
+pip install, ``ros2 pkg executables`` lists every executable, and the pip route's checks
+(test/support/ros2_cases.py) pass over the build: ``ros2 run`` of every executable (each
+tool's ``--help``, each node with its installed parameter file until it works, then
+Ctrl-C, exit 0) and ``ros2 launch`` of every launch file with its documented arguments
+(topics at their rate, Ctrl-C, every process finished cleanly), each process started
+from the workspace's ``lib/iscm_ros``.  One build for the module (a fixture), in one xdist group
 (scripts/test.sh runs ``--dist loadgroup``) so that a parallel run builds it once.
 """
 
@@ -32,12 +34,11 @@ from pathlib import Path
 import subprocess
 import time
 
-from iscm_ros.entry_points import EXECUTABLES as ENTRY_POINTS
 from iscm_ros.tools.ros_env import random_domain_id
 import pytest
-from ros2_cli import assert_clean_exit, ros2, ros2_environment, Ros2Process, run_ros2
-from ros_harness import assert_matches_kinematics, Listener
-from sensor_msgs.msg import JointState
+from ros2_cases import (check_launch, check_node_run, check_tool_help, EXECUTABLES,
+                        launch_cases, NODES, TOOLS)
+from ros2_cli import ros2, ros2_environment, run_ros2
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.xdist_group('colcon_workspace')]
 
@@ -95,10 +96,24 @@ def _child_commands(pid):
     return commands
 
 
-def _runs_installed_node(workspace, process):
-    """Whether ``process`` (ros2 run / launch) started the workspace's lib/iscm_ros/iscm_node."""
-    executable = str(workspace['prefix'] / 'lib' / PACKAGE / 'iscm_node')
-    return any(executable in command for command in _child_commands(process.process.pid))
+def _config(workspace):
+    """Return the workspace's installed config/ (share/iscm_ros/config)."""
+    return str(workspace['prefix'] / 'share' / PACKAGE / 'config')
+
+
+def _assert_runs_built(workspace, process, executable):
+    """
+    Check that ``process`` (ros2 run / launch) started the workspace's executables.
+
+    ``executable`` names the one ros2 run starts; None: every ``lib/iscm_ros/`` child of a
+    launch is the workspace's, and there is one.
+    """
+    lib = str(workspace['prefix'] / 'lib' / PACKAGE)
+    ours = [word for command in _child_commands(process.process.pid) for word in command
+            if f'/lib/{PACKAGE}/' in word]
+    assert ours and all(word.startswith(lib + '/') for word in ours), ours
+    if executable is not None:
+        assert f'{lib}/{executable}' in ours, ours
 
 
 def test_the_workspace_install_shadows_the_pip_install(workspace):
@@ -116,34 +131,27 @@ def test_the_workspace_install_shadows_the_pip_install(workspace):
 def test_ros2_pkg_executables_lists_every_executable(workspace):
     domain = random_domain_id()
     listed = run_ros2(domain, ['pkg', 'executables', PACKAGE], env=_env(workspace, domain))
-    assert listed.stdout.split() == [word for name in sorted(ENTRY_POINTS)
+    assert listed.stdout.split() == [word for name in EXECUTABLES
                                      for word in (PACKAGE, name)], listed.stderr
 
 
-def test_ros2_run_of_the_built_node_publishes_and_stops_on_ctrl_c(workspace):
+@pytest.mark.parametrize('tool', TOOLS)
+def test_ros2_run_of_every_tool_of_the_build(workspace, tool):
     domain = random_domain_id()
-    params = workspace['prefix'] / 'share' / PACKAGE / 'config' / 'iscm.yaml'
-    with Listener(domain) as listener:
-        listener.subscribe('/joint_states', JointState)
-        with Ros2Process(domain, ['run', PACKAGE, 'iscm_node', '--ros-args', '--params-file',
-                                  str(params.relative_to(workspace['root']))],
-                         env=_env(workspace, domain), cwd=workspace['root']) as run:
-            messages = listener.wait_for_messages('/joint_states', 20)
-            assert _runs_installed_node(workspace, run)
-            status, _ = run.interrupt()
-    assert len(messages) >= 20, run.output[-2000:]
-    assert_matches_kinematics(messages)
-    assert status == 0 and 'Traceback' not in run.output, run.output[-2000:]
+    check_tool_help(domain, tool, env=_env(workspace, domain))
 
 
-def test_ros2_launch_of_the_built_package_starts_and_stops_cleanly(workspace):
+@pytest.mark.parametrize('executable', NODES)
+def test_ros2_run_of_every_node_of_the_build(workspace, executable):
     domain = random_domain_id()
-    with Listener(domain) as listener:
-        listener.subscribe('/front_left/joint_states', JointState)
-        with Ros2Process(domain, ['launch', PACKAGE, 'iscm.launch.py', 'namespace:=front_left'],
-                         env=_env(workspace, domain), cwd=workspace['root']) as launch:
-            messages = listener.wait_for_messages('/front_left/joint_states', 20)
-            assert _runs_installed_node(workspace, launch)
-            assert_clean_exit(launch)
-    assert len(messages) >= 20, launch.output[-2000:]
-    assert 'Traceback' not in launch.output, launch.output[-2000:]
+    check_node_run(domain, executable, _config(workspace), env=_env(workspace, domain),
+                   cwd=workspace['root'],
+                   started=lambda run: _assert_runs_built(workspace, run, executable))
+
+
+@pytest.mark.parametrize('case', sorted(launch_cases('config')))
+def test_ros2_launch_of_every_launch_file_of_the_build(workspace, case):
+    domain = random_domain_id()
+    check_launch(domain, case, _config(workspace), env=_env(workspace, domain),
+                 cwd=workspace['root'], started=lambda launch: _assert_runs_built(
+                     workspace, launch, None))

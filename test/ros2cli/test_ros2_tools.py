@@ -28,22 +28,23 @@ repeated (:func:`_ros2`), and the service calls wait for their service themselve
 
 import os
 import re
+import sys
 import time
 
-from iscm_ros.entry_points import EXECUTABLES as ENTRY_POINTS
 from iscm_ros.tools.ros_env import random_domain_id
-import numpy as np
 import pytest
+from ros2_cases import (assert_at_rate, check_launch, check_node_run, check_tool_help,
+                        EXECUTABLES, launch_cases, NODES, TOOLS)
 from ros2_cli import assert_clean_exit, Ros2Process, run_ros2
-from ros_harness import Listener, stamp_ns
+from ros_harness import Listener
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-#: Every installed executable, as ``ros2 pkg executables`` lists them (sorted).
-EXECUTABLES = tuple(sorted(ENTRY_POINTS))
+#: Where the pip install put config/ (the venv is the ament prefix).
+CONFIG = os.path.join(sys.prefix, 'share', 'iscm_ros', 'config')
+LAUNCHES = launch_cases(CONFIG)
 
 
 #: What a ros2 verb says when its spin discovered neither the node nor the topic.
@@ -66,46 +67,6 @@ def _ros2(domain, *args, timeout=40.0):
         time.sleep(0.5)
 
 
-def _assert_at_rate(listener, topic, rate_hz, count=60, timeout=30.0):
-    """
-    Wait for ``count`` JointStates on ``topic`` after a warm-up; check their stamps' spacing.
-
-    The median spacing within [0.9, 1.9) periods: a loaded 2-core host ticks late, never
-    early (four nodes beside other suites at load 25: 16.3 ms seen for 10 ms); half the
-    rate or less, or a faster one, is outside.
-    """
-    assert listener.wait_for_messages(topic, 10, timeout), f'{topic}: nothing'
-    listener.clear()
-    messages = listener.wait_for_messages(topic, count, timeout)
-    assert len(messages) >= count, f'{topic}: {len(messages)} messages'
-    spacing = np.median(np.diff([stamp_ns(m) for m in messages])) * 1e-9
-    assert 0.9 / rate_hz <= spacing < 1.9 / rate_hz, (topic, spacing)
-
-
-LAUNCHES = {
-    'iscm namespace': (['iscm.launch.py', 'namespace:=rig', 'log_level:=warn'],
-                       ['/rig/joint_states'], ['/rig/coupler_length']),
-    'iscm params_file managed': (
-        ['iscm.launch.py', f'params_file:={REPO}/config/iscm.yaml', 'managed:=true'],
-        ['/joint_states'], ['/slider_angle']),
-    'macpherson namespace managed': (
-        ['macpherson.launch.py', 'namespace:=corner', 'managed:=true'],
-        ['/corner/joint_states'], ['/corner/strut_length', '/corner/camber_angle']),
-    'front axle mirrored': (['front_axle.launch.py', 'namespace:=car'],
-                            ['/car/front_left/joint_states', '/car/front_right/joint_states'],
-                            ['/car/front_left/half_track', '/car/front_right/half_track']),
-    'four corners': (['four_corners.launch.py', 'namespace:=car'],
-                     [f'/car/{corner}/joint_states' for corner in
-                      ('front_left', 'front_right', 'rear_left', 'rear_right')], []),
-    'replay': (['replay.launch.py', 'namespace:=rig', 'rate_scale:=1.0'],
-               ['/rig/drive_joint_states'], ['/rig/strut_length']),
-    # The plant closed by iscm-skyhook: its command proves the controller runs.
-    'ride skyhook': (['ride.launch.py', 'namespace:=car', 'controller:=skyhook',
-                      'publish_rate:=100.0'],
-                     ['/car/joint_states'], ['/car/body_velocity', '/car/strut_force_command']),
-}
-
-
 def test_every_launch_file_is_launched():
     files = {name for name in os.listdir(os.path.join(REPO, 'launch'))
              if name.endswith('.launch.py')}
@@ -114,25 +75,7 @@ def test_every_launch_file_is_launched():
 
 @pytest.mark.parametrize('case', sorted(LAUNCHES))
 def test_ros2_launch_of_every_launch_file(case):
-    arguments, joint_topics, float_topics = LAUNCHES[case]
-    domain = random_domain_id()
-    with Listener(domain) as listener:
-        for topic in joint_topics:
-            listener.subscribe(topic, JointState)
-        for topic in float_topics:
-            listener.subscribe(topic, Float64)
-        with Ros2Process(domain, ['launch', 'iscm_ros', *arguments]) as launch:
-            # The replay publishes at 200 Hz (its recording's rate), the nodes at 100 Hz.
-            for topic in joint_topics:
-                _assert_at_rate(listener, topic, 200.0 if case == 'replay' else 100.0)
-            for topic in float_topics:
-                assert listener.wait_for_messages(topic, 20), topic
-            if case == 'front axle mirrored':
-                left = listener.received('/car/front_left/half_track')[-1].data
-                right = listener.received('/car/front_right/half_track')[-1].data
-                # Mirrored: the right corner's half track is the left's magnitude (> 0 both).
-                assert left > 0.0 and right > 0.0
-            assert_clean_exit(launch)
+    check_launch(random_domain_id(), case, CONFIG)
 
 
 def test_managed_false_autostart_leaves_it_unconfigured_for_ros2_lifecycle():
@@ -166,7 +109,7 @@ def test_managed_false_autostart_leaves_it_unconfigured_for_ros2_lifecycle():
                 assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
                 assert state() == expected
                 if expected == 'active':
-                    _assert_at_rate(listener, '/rig/joint_states', 100.0, count=30)
+                    assert_at_rate(listener, '/rig/joint_states', 100.0, count=30)
             result = _ros2(domain, 'lifecycle', 'set', '--no-daemon', '--spin-time', '1', node,
                            'shutdown')
             assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
@@ -223,15 +166,14 @@ def test_ros2_topic_hz_of_a_node_started_by_ros2_run():
         assert status == 0, run.output[-2000:]
 
 
-#: The executables that are ROS nodes (parameters by --ros-args, no --help of their own).
-NODES = ('iscm_node', 'macpherson_node', 'iscm-skyhook')
+@pytest.mark.parametrize('tool', TOOLS)
+def test_ros2_run_of_every_tool(tool):
+    check_tool_help(random_domain_id(), tool)
 
 
-@pytest.mark.parametrize('executable', [name for name in EXECUTABLES if name not in NODES])
-def test_ros2_run_of_every_tool(executable):
-    result = run_ros2(random_domain_id(), ['run', 'iscm_ros', executable, '--help'])
-    assert result.returncode == 0, result.stderr
-    assert result.stdout.startswith('usage: '), result.stdout
+@pytest.mark.parametrize('executable', NODES)
+def test_ros2_run_of_every_node(executable):
+    check_node_run(random_domain_id(), executable, CONFIG)
 
 
 def test_ros2_pkg_executables_and_interface_show():
