@@ -346,26 +346,31 @@ class ManagedNode(LifecycleNodeMixin):
         config = self._config
         if config.joint_drive.mode != FOLLOW_MODE:
             self._start_inputs()
-            self._start_timer(1.0 / config.publish_rate,
-                              self._tick if self._ticks is not None else self._self_timed_tick)
+            self._start_timer()
             return
         drive = self._create_drive(config, self.get_clock().now().nanoseconds)
         self._drive_input = DriveInput(self, drive, self._follow)
 
-    def _start_timer(self, period_s: float, callback: Callable[[], None]) -> None:
+    def _start_timer(self) -> None:
+        """Create the tick timer at ``publish_rate``."""
+        period_s = 1.0 / self._config.publish_rate
+        callback = self._tick if self._ticks is not None else self._self_timed_tick
         if self._tick_loop is not None:
             self._timer = self._tick_loop.create_timer(period_s, callback)
         else:
             self._timer = self.create_timer(period_s, callback)
 
-    def _stop_ticks(self) -> None:
-        """Destroy the tick timer (and its inputs) or the drive subscription: frozen."""
+    def _stop_timer(self) -> None:
         if self._timer is not None:
             if self._tick_loop is not None:
                 self._tick_loop.destroy_timer(self._timer)
             else:
                 self.destroy_timer(self._timer)
             self._timer = None
+
+    def _stop_ticks(self) -> None:
+        """Destroy the tick timer (and its inputs) or the drive subscription: frozen."""
+        self._stop_timer()
         self._stop_inputs()
         if self._drive_input is not None:
             self._drive_input.destroy()
@@ -518,8 +523,9 @@ class ManagedNode(LifecycleNodeMixin):
             self._drive_input.drive.set_limits(drive.timeout, drive.cutoff_frequency,
                                                drive.max_rate)
         if config.publish_rate != old.publish_rate and self._timer is not None:
-            self._stop_ticks()
-            self._start_ticks()
+            # A new timer; a timer mode's input subscriptions stay (no rediscovery gap).
+            self._stop_timer()
+            self._start_timer()
         self.get_logger().info(self._describe())
 
     # --- diagnostics ----------------------------------------------------------------------

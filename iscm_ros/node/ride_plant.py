@@ -146,6 +146,8 @@ class RoadDrive:
         if road.ride.road != old.ride.road and self.road_input is None:
             self.plant.set_road(road.road)
         self.command.set_limits(road.command_timeout, road.max_force, road.semi_active)
+        if config.publish_rate != self.config.publish_rate:
+            self.last_now_ns = None  # the ticks are retimed: re-anchor on the next one
         self.config = config
 
     # --- the tick -------------------------------------------------------------------------

@@ -250,6 +250,36 @@ def test_a_constant_command_moves_the_rest_then_times_out(domain):
     assert int(values['strut_force_command accepted']) > 100
 
 
+def command_subscriptions(listener):
+    """Return the endpoint gids of the node's strut_force_command subscriptions."""
+    return sorted(bytes(info.endpoint_gid) for info in
+                  listener.node.get_subscriptions_info_by_topic('/strut_force_command'))
+
+
+def test_a_publish_rate_change_retimes_the_ticks_and_keeps_the_inputs(domain):
+    with Listener(domain) as listener, road_node(domain, managed=False) as node:
+        subscribe(listener)
+        assert listener.wait_for_messages('/joint_states', 100)
+        assert listener.wait_for(lambda: command_subscriptions(listener), 10.0)
+        before = command_subscriptions(listener)
+        assert set_parameters(listener, NODE, {'publish_rate': 100.0})[0].successful
+        changed_ns = time.time_ns()
+        listener.clear()
+        assert listener.wait_for(lambda: len([
+            m for m in listener.received('/joint_states')
+            if stamp_ns(m) > changed_ns + 300_000_000]) >= 50, 20.0)
+        after = command_subscriptions(listener)
+        messages = [m for m in listener.received('/joint_states')
+                    if stamp_ns(m) > changed_ns + 300_000_000]
+        assert node.stop()[0] == 0
+    # The same subscription (a new one would have a new gid, and be undiscovered a while).
+    assert after == before and len(before) == 1, (before, after)
+    # The plant goes on on its step grid, at the new rate: 10 steps a sample (median).
+    indices = grid_indices(messages)
+    assert np.all(np.diff(indices) > 0)
+    assert np.median(np.diff(indices)) == 10, np.diff(indices)[:40]
+
+
 def test_semi_active_clamping_and_refusals(domain):
     model, _ = model_of()
     rest = static_equilibrium(model)
