@@ -19,11 +19,12 @@ The node skeleton of the package: lifecycle, parameter changes, diagnostics, tic
 the same way: the start-up (validate the start-up values once, declare the parameters
 with :func:`parameter_descriptor`, /diagnostics, then start or wait unconfigured), the
 lifecycle transitions (rclpy's ``LifecycleNodeMixin`` with its ``on_*`` callbacks), the
-parameter-change cycle (validate a requested set whole, apply it, re-anchor, restart the
-ticks at a new ``publish_rate``), /diagnostics at 1 Hz, and the ticks: a timer at
-``publish_rate`` (on the process's :class:`~iscm_ros.node.tick_loop.TickLoop` for
-wall-clock ticks under :func:`~iscm_ros.node.runtime.run`, else an rclpy timer) or, in
-``drive.mode: joint_state``, one sample per accepted ``drive_joint_states`` message
+parameter-change cycle (validate a requested set whole, apply it, re-anchor, re-create
+the tick timer at a new ``publish_rate``, the inputs kept), /diagnostics at 1 Hz, and the
+ticks: a timer at ``publish_rate`` (on the process's
+:class:`~iscm_ros.node.tick_loop.TickLoop` for wall-clock ticks under
+:func:`~iscm_ros.node.runtime.run`, else an rclpy timer) or, in ``drive.mode:
+joint_state``, one sample per accepted ``drive_joint_states`` message
 (:class:`~iscm_ros.node.drive_input.DriveInput`).  Every sample is checked before it is
 published, counted and logged when it is not (a guarded sample), and published on the
 state topics (:class:`~iscm_ros.node.state_publisher.StatePublisher`) and, every N-th,

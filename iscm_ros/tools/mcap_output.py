@@ -28,7 +28,8 @@ from __future__ import annotations
 from typing import Mapping, Sequence
 
 from iscm_ros.interface import JOINT_STATES_TOPIC, STATE_QOS_DEPTH
-from iscm_ros.tools.mcap_format import cdr_serializer, McapWriter, state_profile
+from iscm_ros.tools.cli import ToolFailure
+from iscm_ros.tools.mcap_format import cdr_serializer, McapError, McapWriter, state_profile
 import numpy as np
 from numpy.typing import NDArray
 
@@ -56,8 +57,21 @@ def write_state_mcap(path: str, times: NDArray[np.float64],
 
     ``float_topics`` name both the topic and its state field; with ``joint_names`` a
     JointState per sample comes first (positions from ``position_fields``, velocities from
-    ``velocity_fields``, which may be empty).  ``namespace`` prefixes every topic.
+    ``velocity_fields``, which may be empty).  ``namespace`` prefixes every topic.  A
+    message type not found (no ament index: ``AMENT_PREFIX_PATH``) is a
+    :class:`~iscm_ros.tools.cli.ToolFailure`, one line.
     """
+    try:
+        return _write_state_mcap(path, times, states, float_topics, joint_names,
+                                 position_fields, velocity_fields, namespace)
+    except McapError as error:
+        raise ToolFailure(f'--mcap: {error}') from None
+
+
+def _write_state_mcap(path: str, times: NDArray[np.float64],
+                      states: Mapping[str, NDArray[np.float64]], float_topics: Sequence[str],
+                      joint_names: Sequence[str], position_fields: Sequence[str],
+                      velocity_fields: Sequence[str], namespace: str) -> int:
     stamps = stamps_ns(times)
     qos = [state_profile(STATE_QOS_DEPTH)]
     float_columns = [np.asarray(states[name], dtype=np.float64).tolist()

@@ -79,26 +79,40 @@ class ReplayRecording:
     outputs: dict[str, Series]
 
 
+def _strut_position(message: Any) -> Optional[float]:
+    """Return the strut joint's position in a JointState, or None if it carries none."""
+    names = list(message.name)
+    if STRUT_JOINT not in names or names.index(STRUT_JOINT) >= len(message.position):
+        return None
+    return float(message.position[names.index(STRUT_JOINT)])
+
+
 def _joint_rows(reader: Any, channels: list[Any]) -> tuple[str, list[tuple[int, float]]]:
-    """Return the first channel (iscm-replay's order) naming the strut joint, its rows."""
+    """Return the first channel (iscm-replay's order) with strut joint positions, its rows."""
     for channel in joint_state_channels(channels):
-        rows = [(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec,
-                 float(m.position[list(m.name).index(STRUT_JOINT)]))
+        rows = [(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec, position)
                 for _, _, _, m in reader.iter_decoded_messages(topics=[channel.topic])
-                if STRUT_JOINT in m.name]
+                if (position := _strut_position(m)) is not None]
         if rows:
             return channel.topic, rows
     return '', []
 
 
-def _float_rows(reader: Any, channels: list[Any],
-                name: str) -> tuple[str, list[tuple[int, float]]]:
-    """Return the first Float64 channel (by topic) whose last name is ``name``, its rows."""
+def _float_rows(reader: Any, channels: list[Any], name: str,
+                namespace: str) -> tuple[str, list[tuple[int, float]]]:
+    """
+    Return the Float64 channel ``name`` of ``namespace`` and its rows.
+
+    Without one in ``namespace`` (the input's), the first by topic whose last name is
+    ``name``.
+    """
     topics = sorted(c.topic for c in channels if c.topic.rsplit('/', 1)[-1] == name)
     if not topics:
         return '', []
-    return topics[0], [(message.publish_time, float(decoded.data)) for _, _, message, decoded
-                       in reader.iter_decoded_messages(topics=[topics[0]])]
+    own = f'{namespace}/{name}'
+    topic = own if own in topics else topics[0]
+    return topic, [(message.publish_time, float(decoded.data)) for _, _, message, decoded
+                   in reader.iter_decoded_messages(topics=[topic])]
 
 
 def _read_rows(path: str) -> tuple[dict[str, tuple[str, list[tuple[int, float]]]], str]:
@@ -119,7 +133,9 @@ def _read_rows(path: str) -> tuple[dict[str, tuple[str, list[tuple[int, float]]]
                 return [c for c in channels if summary.schemas[c.schema_id].name == name]
 
             rows = {'input': _joint_rows(reader, of_type(JOINT_STATE))}
-            rows.update((name, _float_rows(reader, of_type(FLOAT64), name)) for name in OUTPUTS)
+            namespace = rows['input'][0].rsplit('/', 1)[0]
+            rows.update((name, _float_rows(reader, of_type(FLOAT64), name, namespace))
+                        for name in OUTPUTS)
             listed = ', '.join(sorted(f'{c.topic} ({summary.schemas[c.schema_id].name})'
                                       for c in channels)) or 'none'
     except OSError as error:

@@ -19,7 +19,9 @@ An ``iscm-ride --mcap`` file holds macpherson_node's road-mode topics, each samp
 messages at its stamp: the strut joint of its ``joint_states`` (header.stamp) and the
 ``strut_length`` Float64 (publish time) land on the same times with the same values, the
 outputs equal the CSV of the same run, and the figure is written.  A file without the
-corner's channels is refused in one line naming them, and no figure is left behind.
+corner's channels is refused in one line naming them, and no figure is left behind.  In a
+file of two corners the outputs come from the input's namespace, and a JointState naming
+the strut joint without its position is skipped.
 """
 
 import csv
@@ -27,6 +29,7 @@ import os
 import subprocess
 import sys
 
+from iscm_ros.tools.mcap_format import cdr_serializer, McapWriter
 from iscm_ros.tools.recording_figure import read_replay_recording, STRUT_JOINT
 import numpy as np
 
@@ -81,3 +84,37 @@ def test_a_recording_without_the_corner_is_refused_naming_its_channels(tmp_path)
         'wheel_travel, no Float64 channel camber_angle; channels: /coupler_acceleration '
         '(std_msgs/msg/Float64), '), lines[0]
     assert not png.exists() and os.listdir(tmp_path) == ['sweep.mcap']
+
+
+def _stamped_joint_state(ns, names, positions):
+    sec, nanosec = divmod(ns, 1_000_000_000)
+    return {'header': {'stamp': {'sec': sec, 'nanosec': nanosec}, 'frame_id': ''},
+            'name': names, 'position': positions, 'velocity': [], 'effort': []}
+
+
+def test_outputs_are_read_from_the_input_namespace_and_short_joint_states_skipped(tmp_path):
+    """Two corners in one file: the outputs beside the input's channel, whatever sorts first."""
+    mcap = tmp_path / 'two.mcap'
+    joint, value = cdr_serializer('sensor_msgs/msg/JointState'), cdr_serializer(
+        'std_msgs/msg/Float64')
+    with open(mcap, 'wb') as stream, McapWriter(stream) as writer:
+        channels = {topic: writer.add_channel(topic, kind) for topic, kind in (
+            ('/b/drive_joint_states', 'sensor_msgs/msg/JointState'),
+            *((f'/{ns}/{name}', 'std_msgs/msg/Float64') for ns in 'ab'
+              for name in ('strut_length', 'wheel_travel', 'camber_angle')))}
+        for k in range(5):
+            ns = 1_000_000_000 + k * 10_000_000
+            # The first sample names the strut joint but carries no position: skipped.
+            positions = [] if k == 0 else [0.5 + 0.001 * k]
+            writer.write(channels['/b/drive_joint_states'],
+                         joint(_stamped_joint_state(ns, [STRUT_JOINT], positions)), ns)
+            for corner, offset in (('a', 10.0), ('b', 0.0)):
+                for name in ('strut_length', 'wheel_travel', 'camber_angle'):
+                    writer.write(channels[f'/{corner}/{name}'],
+                                 value({'data': offset + 0.5 + 0.001 * k}), ns)
+    recording = read_replay_recording(str(mcap))
+    assert recording.strut_input.topic == '/b/drive_joint_states'
+    np.testing.assert_allclose(recording.strut_input.values, [0.501, 0.502, 0.503, 0.504])
+    for name, series in recording.outputs.items():
+        assert series.topic == f'/b/{name}'
+        assert np.all(series.values < 1.0)

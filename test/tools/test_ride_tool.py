@@ -191,3 +191,16 @@ def test_mcap_holds_the_road_mode_topics_of_the_csv_history(tmp_path):
         assert list(joints.name) == ['lower_arm_joint', 'strut_top_joint', 'strut_joint']
         assert joints.position[2] == pytest.approx(float(row['strut_length']), abs=1e-12)
         assert joints.velocity[2] == pytest.approx(float(row['strut_velocity']), abs=1e-12)
+
+
+def test_mcap_without_the_message_definitions_is_one_line_and_no_file(tmp_path):
+    # Without the ament index (AMENT_PREFIX_PATH) the types' definitions cannot be read.
+    out = tmp_path / 'run.mcap'
+    env = {k: v for k, v in os.environ.items() if k != 'AMENT_PREFIX_PATH'}
+    result = subprocess.run([*command(), '--params-file', BUMP, '--duration', '0.1', '--mcap',
+                             str(out)], capture_output=True, text=True, timeout=120, env=env)
+    assert result.returncode == 1
+    assert result.stderr.splitlines() == [
+        "iscm-ride: error: --mcap: message type 'sensor_msgs/msg/JointState': package "
+        "'sensor_msgs' is not in the ament index (AMENT_PREFIX_PATH)"], result.stderr
+    assert os.listdir(tmp_path) == []
