@@ -25,13 +25,15 @@ file's own schemas, no rclpy):
 - the input: the ``strut_joint`` entry of the JointState channel ``iscm-replay`` would
   take from the file (``drive_joint_states`` first, then ``joint_states``:
   :func:`~iscm_ros.tools.mcap_recording.joint_state_channels`), at its ``header.stamp``;
-- macpherson_node's Float64 ``strut_length``, ``wheel_travel`` and ``camber_angle`` (the
-  first such channel by name), at their publish time (the sender's source timestamp).
+- macpherson_node's Float64 ``strut_length``, ``wheel_travel`` and ``camber_angle`` (those
+  in the input's namespace, else the first such channel by name), at their publish time
+  (the sender's source timestamp).
 
 Times are seconds from the earliest message of the four, taken in integer nanoseconds, so
 the input and the node's outputs share one time axis: a node that lags its input shows it.
-Bad input (no such channel, not an MCAP file): one line, exit status 2.  Object-oriented
-Matplotlib on an Agg canvas (no global backend, no window).
+Bad input (no such channel, not an MCAP file): one line, exit status 2; no Matplotlib: one
+line, exit status 1.  Object-oriented Matplotlib on an Agg canvas (no global backend, no
+window), imported when the figure is drawn.
 """
 
 from __future__ import annotations
@@ -44,10 +46,8 @@ import sys
 from typing import Any, Optional, Sequence
 
 from iscm_ros.interface import MACPHERSON_JOINT_NAMES, STRUT_INDEX
-from iscm_ros.tools.cli import OneLineParser, run_command, UsageError, write_output
+from iscm_ros.tools.cli import OneLineParser, run_command, ToolFailure, UsageError, write_output
 from iscm_ros.tools.mcap_recording import FLOAT64, JOINT_STATE, joint_state_channels
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 import numpy as np
 from numpy.typing import NDArray
 
@@ -164,6 +164,11 @@ def read_replay_recording(path: str) -> ReplayRecording:
 
 def plot_replay_recording(path: str, recording: ReplayRecording) -> None:
     """Draw the strut length (input and output), wheel travel and camber; save ``path``."""
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError as error:
+        raise ToolFailure(f'the figure needs matplotlib ({error})') from None
     figure = Figure(figsize=(7.0, 6.2), layout='constrained')
     FigureCanvasAgg(figure)
     strut, travel, camber = figure.subplots(3, 1, sharex=True)

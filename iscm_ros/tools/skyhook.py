@@ -38,6 +38,7 @@ from typing import Any, Optional
 
 from iscm_ros.drives.strut_force import skyhook_force
 from iscm_ros.interface import STRUT_FORCE_COMMAND_TOPIC
+from iscm_ros.node.managed import parameter_descriptor
 from iscm_ros.node.runtime import run
 from iscm_ros.parameters.node_wide import EXECUTOR
 from iscm_ros.parameters.spec import check_values, ConfigError, index, ParameterSpec
@@ -69,8 +70,8 @@ class SkyhookNode(Node):
         super().__init__(NAME, **kwargs)
         startup = {k: p.value for k, p in self._parameter_overrides.items()}
         values = check_values(SPECS, startup)
-        for spec in PARAMETERS:
-            self.declare_parameter(spec.name, spec.default)
+        for spec in PARAMETERS:  # the nodes' descriptors: executor read-only, the ranges
+            self.declare_parameter(spec.name, spec.default, parameter_descriptor(spec))
         self.gain, self.semi_active = values['gain'], values['semi_active']
         self.strut_velocity = math.nan
         self.published = 0

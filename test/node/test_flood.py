@@ -177,14 +177,22 @@ class ForceJump(Fresh):
 
     strut_force is spring + damper + the applied command: the command appears in it at
     the next plant step, the spring and damper move only as the body does.  The rest
-    value is the one before the flood; each probe first sends 0 N (ending the last pulse)
-    until the corner is back at rest.
+    value is the one before the flood (at rest the strut carries the body whatever the
+    command, so only a change of command makes a jump).  Each probe first sends 0 N (ending
+    the last pulse) until strut_force has stayed at rest for REST_S, in samples received
+    well after the last pulse's command was dropped anyway (ride.command_timeout, 0.1 s),
+    so a lost 0 N cannot leave a pulse held under the next probe.
     """
+
+    #: How long strut_force must stay at rest, and how long after the last pulse the
+    #: samples that prove it start (ride.command_timeout is 0.1 s) [s].
+    REST_S, PULSE_HOLD_S = 0.1, 0.3
 
     def subscribe(self, listener, namespace):
         super().subscribe(listener, namespace)
         listener.subscribe(f'{namespace}/strut_force', Float64)
         self.rest: Optional[float] = None
+        self.pulse_end = 0.0  # time.time() when the last pulse was answered
 
     def ready(self, listener, namespace):
         topic = f'{namespace}/strut_force'
@@ -195,19 +203,25 @@ class ForceJump(Fresh):
         topic, rest = f'{namespace}/strut_force', self.rest
 
         def at_rest() -> bool:
-            return abs(listener.received(topic)[-1].data - rest) < 0.05 * FRESH_FORCE
+            now = time.time()
+            if now - self.pulse_end < self.PULSE_HOLD_S + self.REST_S:
+                return False
+            recent = received_since(listener, topic, now - self.REST_S)
+            return len(recent) >= 5 and all(abs(m.data - rest) < 0.05 * FRESH_FORCE
+                                            for m in recent)
 
         def jumped() -> bool:
             return any(m.data - rest > 0.5 * FRESH_FORCE
                        for m in received_since(listener, topic, since))
 
-        # 0 N (the end of the last pulse; none before the first) until the corner is at rest.
         self.wait_answer(listener, lambda: publisher.publish(Float64(data=0.0)), at_rest,
                          f'0 N (a rest to probe at; strut_force at rest {rest} N)')
         since = time.time()
-        return self.wait_answer(
+        delay = self.wait_answer(
             listener, lambda: publisher.publish(Float64(data=FRESH_FORCE)), jumped,
             f'strut force command {FRESH_FORCE} N (probe {k}; strut_force at rest {rest} N)')
+        self.pulse_end = time.time()
+        return delay
 
 
 class SkyhookCommand(Fresh):

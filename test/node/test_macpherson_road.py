@@ -43,8 +43,8 @@ from macpherson_harness import corner_node
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros_harness import (Listener, NodeProcess, REPO, run_node_to_exit, set_parameters,
-                         stamp_ns)
+from ros_harness import (get_parameters, Listener, NodeProcess, REPO, run_node_to_exit,
+                         set_parameters, stamp_ns)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -384,6 +384,24 @@ def skyhook_executable():
         'iscm-skyhook', path=os.path.dirname(sys.executable))
     assert found, 'iscm-skyhook is not installed'
     return [found]
+
+
+def test_skyhook_parameters_follow_the_nodes_rules(domain):
+    """The nodes' rules: executor read-only, gain in its range; a refused set says why."""
+    with Listener(domain) as listener, NodeProcess(
+            domain, params_file=None, executable=skyhook_executable(),
+            parameters={'gain': 1500.0}) as controller:
+        assert listener.wait_for(
+            lambda: listener.node.count_publishers('/strut_force_command') >= 1)
+        (result,) = set_parameters(listener, '/iscm_skyhook', {'executor': 'events'})
+        assert not result.successful and 'read-only' in result.reason, result.reason
+        (result,) = set_parameters(listener, '/iscm_skyhook', {'gain': -1.0})
+        assert not result.successful and 'gain' in result.reason, result.reason
+        (result,) = set_parameters(listener, '/iscm_skyhook', {'gain': 2500.0})
+        assert result.successful, result.reason
+        assert get_parameters(listener, '/iscm_skyhook', ['gain', 'executor']) == {
+            'gain': 2500.0, 'executor': 'auto'}
+        assert controller.stop()[0] == 0
 
 
 def body_acceleration_rms(domain, gain):
