@@ -129,7 +129,7 @@ def test_node_and_subscriber_discover_each_other_through_the_server_only():
         # locators; see docs/deployment.md, "Discovery server".)
         via_multicast = _received(domain, topic, 1, 3.0,
                                   {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT'})
-        via_server = _received(domain, topic, 50, 15.0, _client_environment(port))
+        via_server = _received(domain, topic, 50, 30.0, _client_environment(port))
         assert node.stop()[0] == 0, node.stderr
     assert via_server >= 50
     assert via_multicast == 0

@@ -639,8 +639,13 @@ class SimClock:
                 time.sleep(0.0005)
         return False
 
-    def start(self, time_ns: int, timeout: float = 15.0) -> None:
-        """Publish ``time_ns`` until the node (once discovered) publishes its first sample."""
+    def start(self, time_ns: int, timeout: float = 60.0) -> None:
+        """
+        Publish ``time_ns`` until the node (once discovered) publishes its first sample.
+
+        The timeout covers the node's start-up too: a fresh CI run beside a busy core, at
+        the moment the signal sweep starts its process pool, took more than 15 s.
+        """
         deadline = time.monotonic() + timeout
         while not self.step(time_ns, timeout=0.2):
             assert time.monotonic() < deadline, 'the node never followed /clock'
