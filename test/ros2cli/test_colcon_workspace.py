@@ -20,13 +20,15 @@ A temporary workspace with the repository at ``src/iscm_ros`` (a symlink: where
 over the pip ROS environment (the venv on ``AMENT_PREFIX_PATH`` and ``PATH`` stands for
 ``source /opt/ros/jazzy/setup.bash``), then ``install/setup.bash`` sourced: the package
 resolves to the workspace's install (its prefix, its Python module) and not to the venv's
-pip install, ``ros2 pkg executables`` lists every executable, and the pip route's checks
-(test/support/ros2_cases.py) pass over the build: ``ros2 run`` of every executable (each
-tool's ``--help``, each node with its installed parameter file until it works, then
-Ctrl-C, exit 0) and ``ros2 launch`` of every launch file with its documented arguments
-(topics at their rate, Ctrl-C, every process finished cleanly), each process started
-from the workspace's ``lib/iscm_ros``.  One build for the module (a fixture), in one xdist group
-(scripts/test.sh runs ``--dist loadgroup``) so that a parallel run builds it once.
+pip install, and every check of the pip route (test/support/ros2_cases.py) passes over
+the build: ``ros2 pkg executables`` and ``interface show``, ``ros2 run`` of every
+executable (each tool's ``--help``, each node with its installed parameter file until it
+works, then Ctrl-C, exit 0), ``ros2 launch`` of every launch file with its documented
+arguments (topics at their rate, Ctrl-C, every process finished cleanly; each process
+started from the workspace's ``lib/iscm_ros``), ``ros2 lifecycle`` through every
+transition, ``ros2 param get/set/dump/load`` with a refused set, ``ros2 topic echo/hz``.
+One build for the module (a fixture), in one xdist group (scripts/test.sh runs ``--dist
+loadgroup``) so that a parallel run builds it once.
 """
 
 import os
@@ -36,8 +38,9 @@ import time
 
 from iscm_ros.tools.ros_env import random_domain_id
 import pytest
-from ros2_cases import (check_launch, check_node_run, check_tool_help, EXECUTABLES,
-                        launch_cases, NODES, TOOLS)
+from ros2_cases import (check_launch, check_lifecycle, check_node_run, check_param,
+                        check_pkg_executables_and_interfaces, check_tool_help,
+                        check_topic_hz, launch_cases, NODES, TOOLS)
 from ros2_cli import ros2, ros2_environment, run_ros2
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.xdist_group('colcon_workspace')]
@@ -128,11 +131,26 @@ def test_the_workspace_install_shadows_the_pip_install(workspace):
     assert module.stdout.startswith(str(workspace['prefix'] / 'lib')), module.stdout
 
 
-def test_ros2_pkg_executables_lists_every_executable(workspace):
+def test_ros2_pkg_executables_and_interface_show_of_the_build(workspace):
     domain = random_domain_id()
-    listed = run_ros2(domain, ['pkg', 'executables', PACKAGE], env=_env(workspace, domain))
-    assert listed.stdout.split() == [word for name in EXECUTABLES
-                                     for word in (PACKAGE, name)], listed.stderr
+    check_pkg_executables_and_interfaces(domain, env=_env(workspace, domain))
+
+
+def test_ros2_lifecycle_of_the_build(workspace):
+    domain = random_domain_id()
+    check_lifecycle(domain, env=_env(workspace, domain), cwd=workspace['root'])
+
+
+def test_ros2_param_and_topic_echo_of_the_build(workspace, tmp_path):
+    domain = random_domain_id()
+    check_param(domain, _config(workspace), tmp_path, env=_env(workspace, domain),
+                cwd=workspace['root'])
+
+
+def test_ros2_topic_hz_of_the_build(workspace):
+    domain = random_domain_id()
+    check_topic_hz(domain, _config(workspace), env=_env(workspace, domain),
+                   cwd=workspace['root'])
 
 
 @pytest.mark.parametrize('tool', TOOLS)

@@ -13,7 +13,11 @@
 # limitations under the License.
 
 """
-What a user starts with ``ros2 launch`` and ``ros2 run``, and how each is judged.
+What a user does with the ``ros2`` tools, and how each is judged.
+
+``ros2 launch`` of every launch file, ``ros2 run`` of every executable, ``ros2 lifecycle``
+through every transition, ``ros2 param get/set/dump/load`` (a bad set refused with the
+rule), ``ros2 topic echo/hz``, ``ros2 pkg executables`` and ``ros2 interface show``.
 
 Shared by the two install routes (test/ros2cli/): the pip install (the venv is the ament
 prefix) and a colcon build of the workspace (its ``install/setup.bash`` sourced).  Each
@@ -22,12 +26,16 @@ route installed ``config/`` to.
 """
 
 import os
+from pathlib import Path
+import re
+import subprocess
 import time
 from typing import Callable, Optional, Sequence
 
 from iscm_ros.entry_points import EXECUTABLES as ENTRY_POINTS
 from iscm_ros.interface import STRUT_FORCE_COMMAND_TOPIC
 import numpy as np
+import pytest
 from ros2_cli import assert_clean_exit, Ros2Process, run_ros2
 from ros_harness import Listener, stamp_ns
 from sensor_msgs.msg import JointState
@@ -171,3 +179,135 @@ def check_node_run(domain: int, executable: str, config: str, env: Optional[dict
                 started(run)
             status, _ = run.interrupt()
     assert status == 0 and 'Traceback' not in run.output, run.output[-2000:]
+
+
+#: What a ros2 verb says when its spin discovered neither the node nor the topic.
+UNDISCOVERED = ('Node not found', 'Could not determine the type for the passed topic')
+
+
+def ros2_found(domain: int, *args: str, env: Optional[dict] = None,
+               timeout: float = 40.0) -> subprocess.CompletedProcess:
+    """
+    Run ``ros2 ARGS`` until it finds its node or topic (until discovery it says so).
+
+    Without the daemon each call discovers the graph anew: on a loaded host a 1 s spin is
+    not always enough.  Only those answers are retried: nothing was done then.
+    """
+    deadline = time.monotonic() + timeout
+    while True:
+        result = run_ros2(domain, list(args), env=env)
+        if not any(words in result.stderr for words in UNDISCOVERED) \
+                or time.monotonic() > deadline:
+            return result
+        time.sleep(0.5)
+
+
+def check_lifecycle(domain: int, env: Optional[dict] = None, cwd: Optional[str] = None) -> None:
+    """
+    ``iscm.launch.py managed:=true autostart:=false``, then ``ros2 lifecycle`` through it all.
+
+    ``lifecycle nodes`` lists it, ``get`` says unconfigured and nothing is published;
+    configure, activate (publishing at its rate), deactivate, cleanup and shutdown each
+    succeed and ``get`` reads the state they lead to; Ctrl-C then ends the launch cleanly.
+    """
+    node = '/rig/iscm_node'
+    spin = ('--no-daemon', '--spin-time', '1')
+    with Listener(domain) as listener:
+        listener.subscribe('/rig/joint_states', JointState)
+        with Ros2Process(domain, ['launch', 'iscm_ros', 'iscm.launch.py', 'namespace:=rig',
+                                  'managed:=true', 'autostart:=false'],
+                         env=env, cwd=cwd) as launch:
+            deadline = time.monotonic() + 30.0
+            while time.monotonic() < deadline:
+                nodes = run_ros2(domain, ['lifecycle', 'nodes', *spin], env=env)
+                if node in nodes.stdout.split():
+                    break
+                time.sleep(0.5)
+            assert node in nodes.stdout.split(), nodes.stdout + nodes.stderr
+
+            def state() -> str:
+                result = ros2_found(domain, 'lifecycle', 'get', *spin, node, env=env)
+                return result.stdout.split(' [')[0].strip()
+
+            assert state() == 'unconfigured'
+            time.sleep(1.0)
+            assert listener.received('/rig/joint_states') == []  # autostart:=false
+            for transition, expected in (('configure', 'inactive'), ('activate', 'active'),
+                                         ('deactivate', 'inactive'),
+                                         ('cleanup', 'unconfigured'),
+                                         ('shutdown', 'finalized')):
+                result = ros2_found(domain, 'lifecycle', 'set', *spin, node, transition,
+                                    env=env)
+                assert 'Transitioning successful' in result.stdout, result.stdout + result.stderr
+                assert state() == expected
+                if expected == 'active':
+                    assert_at_rate(listener, '/rig/joint_states', 100.0, count=30)
+            assert_clean_exit(launch)
+
+
+def check_param(domain: int, config: str, scratch: Path, env: Optional[dict] = None,
+                cwd: Optional[str] = None) -> None:
+    """
+    ``ros2 param get/set/dump/load`` on a ``ros2 run`` iscm_node, and a refused set.
+
+    The refusal comes from the range the descriptor declares, the rule in the answer;
+    a dump edited and loaded back applies; ``ros2 topic echo --once`` shows a JointState.
+    """
+    node, spin = '/rig/iscm_node', ('--no-daemon', '--spin-time', '1')
+
+    def ros2(*args: str) -> subprocess.CompletedProcess:
+        return ros2_found(domain, *args, env=env)
+
+    with Ros2Process(domain, ['run', 'iscm_ros', 'iscm_node', '--ros-args', '-r',
+                              '__ns:=/rig', '--params-file', f'{config}/iscm.yaml'],
+                     env=env, cwd=cwd) as run:
+        got = ros2('param', 'get', *spin, node, 'publish_rate')
+        assert got.stdout.strip() == 'Double value is: 100.0', got.stdout + got.stderr
+        refused = ros2('param', 'set', *spin, node, 'publish_rate', '-5.0')
+        refusal = refused.stdout + refused.stderr
+        assert 'Setting parameter failed' in refusal and 'publish_rate' in refusal
+        assert '-5.0' in refusal and 'Min: 0.0' in refusal, refusal
+        done = ros2('param', 'set', *spin, node, 'publish_rate', '50.0')
+        assert done.stdout.strip() == 'Set parameter successful', done.stdout + done.stderr
+        dump = ros2('param', 'dump', *spin, node)
+        assert 'publish_rate: 50.0' in dump.stdout, dump.stdout
+        dumped = scratch / 'dump.yaml'
+        dumped.write_text(dump.stdout.replace('publish_rate: 50.0', 'publish_rate: 80.0'),
+                          encoding='utf-8')
+        load = ros2('param', 'load', *spin, node, str(dumped))
+        assert 'Set parameter publish_rate successful' in load.stdout, load.stdout + load.stderr
+        got = ros2('param', 'get', *spin, node, 'publish_rate')
+        assert got.stdout.strip() == 'Double value is: 80.0'
+        echo = ros2('topic', 'echo', *spin, '--once', '/rig/joint_states')
+        assert 'crank_joint' in echo.stdout and 'position:' in echo.stdout, echo.stderr
+        status, _ = run.interrupt()
+    assert status == 0, run.output[-2000:]
+
+
+def check_topic_hz(domain: int, config: str, env: Optional[dict] = None,
+                   cwd: Optional[str] = None) -> None:
+    """``ros2 topic hz /strut_length`` of a ``ros2 run`` macpherson_node: 100 Hz (10 %)."""
+    with Ros2Process(domain, ['run', 'iscm_ros', 'macpherson_node', '--ros-args',
+                              '--params-file', f'{config}/macpherson.yaml'],
+                     env=env, cwd=cwd) as run:
+        with Ros2Process(domain, ['topic', 'hz', '/strut_length', '--window', '100'],
+                         env=env, cwd=cwd) as hz:
+            time.sleep(8.0)
+            hz.interrupt()
+        rates = [float(rate) for rate in re.findall(r'average rate: ([0-9.]+)', hz.output)]
+        assert rates and rates[-1] == pytest.approx(100.0, rel=0.1), hz.output
+        status, _ = run.interrupt()
+    assert status == 0, run.output[-2000:]
+
+
+def check_pkg_executables_and_interfaces(domain: int, env: Optional[dict] = None) -> None:
+    """``ros2 pkg executables iscm_ros`` lists every one; ``interface show`` what it publishes."""
+    listed = run_ros2(domain, ['pkg', 'executables', 'iscm_ros'], env=env)
+    assert listed.stdout.split() == [word for name in EXECUTABLES
+                                     for word in ('iscm_ros', name)], listed.stderr
+    for interface, field in (('sensor_msgs/msg/JointState', 'float64[] position'),
+                             ('std_msgs/msg/Float64', 'float64 data'),
+                             ('visualization_msgs/msg/MarkerArray', 'Marker[] markers'),
+                             ('diagnostic_msgs/msg/DiagnosticArray', 'DiagnosticStatus[]')):
+        shown = run_ros2(domain, ['interface', 'show', interface], env=env)
+        assert shown.returncode == 0 and field in shown.stdout, interface
