@@ -28,5 +28,6 @@
     # N = max(1, round(publish_rate / marker_rate))); 0 disables them
     marker_rate: 10.0
     # rclpy executor: 'auto' (single_threaded when the node subscribes to an input topic
-    # in its drive.mode, else events), 'events' or 'single_threaded' [read-only]
+    # in its drive.mode or to /clock with use_sim_time, else events), 'events' or
+    # 'single_threaded' [read-only]
     executor: auto

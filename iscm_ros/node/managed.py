@@ -270,8 +270,14 @@ class ManagedNode(LifecycleNodeMixin):
 
     @property
     def has_inputs(self) -> bool:
-        """Whether the node subscribes to an input topic in its (read-only) drive.mode."""
-        return self.get_parameter('drive.mode').value in self.input_modes
+        """
+        Whether the node subscribes to an input topic: in its drive.mode, or /clock.
+
+        Both are read-only.  With ``use_sim_time`` rclpy subscribes to /clock, and the
+        node's timer runs on it: an input like the others (under a flood as well).
+        """
+        return (self.get_parameter('drive.mode').value in self.input_modes
+                or bool(self.get_parameter('use_sim_time').value))
 
     @property
     def config(self) -> Any:

@@ -61,8 +61,9 @@ def node_executor(node: Node) -> Executor:
     Return the executor of ``node``'s ``executor`` parameter, ``auto`` resolved once.
 
     ``auto`` (:func:`~iscm_ros.parameters.node_wide.resolve_executor`) asks the node
-    whether it subscribes to an input topic in its mode (``node.has_inputs``; executor and
-    mode are read-only, so the answer holds for the process) and logs its choice.
+    whether it subscribes to an input topic in its mode or to /clock (``node.has_inputs``;
+    executor, mode and use_sim_time are read-only, so the answer holds for the process)
+    and logs its choice.
     """
     requested = node.get_parameter('executor').value
     name = resolve_executor(requested, node.has_inputs)

@@ -56,7 +56,8 @@ MARKER_RATE = ParameterSpec(
     'marker_rate)); 0 disables them', unit='Hz', minimum=0.0, maximum=MAX_PUBLISH_RATE)
 EXECUTOR = ParameterSpec(
     'executor', AUTO_EXECUTOR, "rclpy executor: 'auto' picks 'single_threaded' when the node "
-    "subscribes to an input topic in its mode (bounded under a flood), else 'events'",
+    'subscribes to an input topic in its mode or to /clock (use_sim_time; bounded under a '
+    "flood), else 'events'",
     read_only=True, choices=EXECUTOR_CHOICES)
 MANAGED = ParameterSpec(
     'managed', False, 'run as a managed (lifecycle) node: publish only once configured and '

@@ -61,7 +61,8 @@ from macpherson_harness import corner_node
 import pytest
 from rcl_interfaces.srv import GetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros_harness import Listener, NodeProcess, REPO, ros_environment, stamp_ns
+from ros_harness import (get_parameters, Listener, NodeProcess, REPO, ros_environment,
+                         stamp_ns)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
@@ -489,6 +490,20 @@ def test_a_publish_only_node_keeps_the_events_executor(domain):
               if 'executor auto:' in line]
     assert len(chosen) == 1 and 'INFO' in chosen[0], node.stderr[-2000:]
     assert 'executor auto: events (publish-only)' in chosen[0]
+
+
+def test_a_node_on_sim_time_runs_single_threaded(domain):
+    """``executor: auto`` with use_sim_time: /clock is an input, single_threaded."""
+    with Listener(domain) as listener, NodeProcess(
+            domain, namespace='/sim', parameters={'use_sim_time': True}) as node:
+        # An answered request: the node spins, on the executor it has logged.
+        assert get_parameters(listener, '/sim/iscm_node', ['executor'], timeout=30.0) == {
+            'executor': 'auto'}
+        status, _ = node.stop()
+    assert status == 0, node.stderr[-2000:]
+    chosen = [line for line in (node.stderr + node.stdout).splitlines()
+              if 'executor auto:' in line]
+    assert len(chosen) == 1 and AUTO_LINE in chosen[0], node.stderr[-2000:]
 
 
 def test_an_explicit_executor_is_kept_on_a_node_with_inputs(domain):
