@@ -101,8 +101,13 @@ class Ros2Process:
                                         text=True, start_new_session=True)
         return self
 
-    def interrupt(self, timeout: float = 30.0) -> tuple[int, float]:
-        """Send SIGINT to the group (Ctrl-C), wait; return (exit status, seconds it took)."""
+    def interrupt(self, timeout: float = 60.0) -> tuple[int, float]:
+        """
+        Send SIGINT to the group (Ctrl-C), wait; return (exit status, seconds it took).
+
+        The wait is long: a fresh CI run beside a busy core saw ``ros2 launch`` of the
+        four corners still ending its processes 30 s after Ctrl-C.
+        """
         assert self.process is not None
         start = time.monotonic()
         os.killpg(self.process.pid, signal.SIGINT)

@@ -286,10 +286,17 @@ def check_param(domain: int, config: str, scratch: Path, env: Optional[dict] = N
 
 def check_topic_hz(domain: int, config: str, env: Optional[dict] = None,
                    cwd: Optional[str] = None) -> None:
-    """``ros2 topic hz /strut_length`` of a ``ros2 run`` macpherson_node: 100 Hz (10 %)."""
-    with Ros2Process(domain, ['run', 'iscm_ros', 'macpherson_node', '--ros-args',
-                              '--params-file', f'{config}/macpherson.yaml'],
-                     env=env, cwd=cwd) as run:
+    """
+    ``ros2 topic hz /strut_length`` of a ``ros2 run`` macpherson_node: 100 Hz (10 %).
+
+    ``topic hz`` of a topic not published yet only warns and ends: it starts once a
+    listener has received the node's first samples.
+    """
+    with Listener(domain) as listener, Ros2Process(
+            domain, ['run', 'iscm_ros', 'macpherson_node', '--ros-args', '--params-file',
+                     f'{config}/macpherson.yaml'], env=env, cwd=cwd) as run:
+        listener.subscribe('/strut_length', Float64)
+        assert listener.wait_for_messages('/strut_length', 10, 60.0), run.output[-2000:]
         with Ros2Process(domain, ['topic', 'hz', '/strut_length', '--window', '100'],
                          env=env, cwd=cwd) as hz:
             time.sleep(8.0)
