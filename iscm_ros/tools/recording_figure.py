@@ -45,14 +45,12 @@ import os
 import sys
 from typing import Any, Optional, Sequence
 
-from iscm_ros.interface import MACPHERSON_JOINT_NAMES, STRUT_INDEX
 from iscm_ros.tools.cli import OneLineParser, run_command, ToolFailure, UsageError, write_output
-from iscm_ros.tools.mcap_recording import FLOAT64, JOINT_STATE, joint_state_channels
+from iscm_ros.tools.mcap_recording import FLOAT64, JOINT_STATE, joint_state_channels, STRUT_JOINT
 import numpy as np
 from numpy.typing import NDArray
 
 PROG = 'python -m iscm_ros.tools.recording_figure'
-STRUT_JOINT = MACPHERSON_JOINT_NAMES[STRUT_INDEX]
 #: macpherson_node's outputs the figure shows, one panel each after the strut length.
 OUTPUTS = ('strut_length', 'wheel_travel', 'camber_angle')
 MM = 1.0e3
